@@ -1,0 +1,18 @@
+#pragma once
+/// Basic types: the index type used in every loop and neighbour list, and Eigen fixed vectors.
+#include <Eigen/Core>
+#include <cstdint>
+
+namespace unisph {
+
+/// Particle and neighbour index. 32 bits: lists hold up to 2^31 pairs, half the memory of 64.
+using Index = std::int32_t;
+
+/// Fixed-size position/velocity vector (Eigen, no alignment requirements for Dim = 2, 3).
+template <int Dim, class Scalar>
+using Vec = Eigen::Matrix<Scalar, Dim, 1, Eigen::DontAlign>;
+
+template <int Dim>
+concept SupportedDim = Dim == 2 || Dim == 3;
+
+}  // namespace unisph

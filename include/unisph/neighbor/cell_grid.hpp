@@ -1,0 +1,192 @@
+#pragma once
+/// Dense uniform cell grid (cell edge >= support radius) whose cells are numbered in Morton
+/// order; particles are bucketed by a stable counting sort, so a cell's particles are
+/// contiguous and a Morton reorder of the particle set is just the sort order.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <span>
+#include <sstream>
+#include <vector>
+
+#include "unisph/core/domain.hpp"
+#include "unisph/core/types.hpp"
+#include "unisph/neighbor/morton.hpp"
+#include "unisph/util/errors.hpp"
+#include "unisph/util/parallel.hpp"
+
+namespace unisph {
+
+template <int Dim, class Scalar>
+class CellGrid {
+ public:
+  using VecT = Vec<Dim, Scalar>;
+  using Coord = std::array<std::int64_t, Dim>;
+
+  /// Grid covering [lo, hi] on non-periodic axes and exactly the domain on periodic ones.
+  /// Periodic axes need at least 3 cells (domain length >= 3 support radii).
+  CellGrid(const Domain<Dim, Scalar>& domain, const VecT& lo, const VecT& hi, Scalar support)
+      : domain_(domain), support_(support) {
+    if (!(support > Scalar(0))) throw ConfigError("cell grid: support radius must be positive");
+    std::size_t ncells = 1;
+    for (int a = 0; a < Dim; ++a) {
+      if (domain.periodic[a]) {
+        const Scalar len = domain.max[a] - domain.min[a];
+        dims_[a] = static_cast<std::int64_t>(std::floor(len / support));
+        if (dims_[a] < 3) {
+          std::ostringstream os;
+          os << "periodic axis " << a << ": domain length " << len << " is shorter than 3 kernel supports ("
+             << 3 * support << ")";
+          throw ConfigError(os.str());
+        }
+        origin_[a] = domain.min[a];
+        cell_[a] = len / Scalar(dims_[a]);
+        upper_[a] = domain.max[a];
+      } else {
+        if (!(hi[a] > lo[a])) throw ConfigError("cell grid: empty extent on an axis");
+        dims_[a] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil((hi[a] - lo[a]) / support)));
+        origin_[a] = lo[a];
+        cell_[a] = support;
+        upper_[a] = hi[a];
+      }
+      inv_cell_[a] = Scalar(1) / cell_[a];
+      ncells *= static_cast<std::size_t>(dims_[a]);
+    }
+    if (ncells > (std::size_t(1) << 31)) throw ConfigError("cell grid: more than 2^31 cells; increase the spacing or shrink the domain");
+    // Morton rank of every cell (dense numbering in Z order).
+    std::vector<std::pair<std::uint64_t, Index>> keys(ncells);
+    for (std::size_t c = 0; c < ncells; ++c) keys[c] = {morton_code<Dim>(coord_of_linear(static_cast<Index>(c))), static_cast<Index>(c)};
+    std::sort(keys.begin(), keys.end());
+    rank_.resize(ncells);
+    for (std::size_t r = 0; r < ncells; ++r) rank_[static_cast<std::size_t>(keys[r].second)] = static_cast<Index>(r);
+    cell_start_.assign(ncells + 1, 0);
+  }
+
+  Scalar support() const { return support_; }
+  const Domain<Dim, Scalar>& domain() const { return domain_; }
+  Index cells() const { return static_cast<Index>(rank_.size()); }
+  std::int64_t dim(int a) const { return dims_[a]; }
+
+  /// Buckets the particles. Throws InvalidParticle for a non-finite position or one outside the
+  /// grid on a non-periodic axis (ids name the particle; empty ids: the index is used).
+  void build(std::span<const VecT> x, std::span<const std::int64_t> ids = {}) {
+    const Index n = static_cast<Index>(x.size());
+    cell_of_.resize(static_cast<std::size_t>(n));
+    // First pass: validate and compute cells. The first bad particle (lowest index) is reported.
+    const Index bad = parallel_reduce(
+        n, n,
+        [&](Index i) {
+          Coord c;
+          if (!coord_checked(x[static_cast<std::size_t>(i)], c)) return i;
+          cell_of_[static_cast<std::size_t>(i)] = rank_[static_cast<std::size_t>(linear_of(c))];
+          return n;
+        },
+        [](Index a, Index b) { return std::min(a, b); });
+    if (bad < n) throw_invalid(x, ids, bad);
+    // Stable counting sort by cell rank.
+    std::fill(cell_start_.begin(), cell_start_.end(), 0);
+    for (Index i = 0; i < n; ++i) ++cell_start_[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(i)]) + 1];
+    std::partial_sum(cell_start_.begin(), cell_start_.end(), cell_start_.begin());
+    sorted_.resize(static_cast<std::size_t>(n));
+    fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (Index i = 0; i < n; ++i) sorted_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(i)])]++)] = i;
+  }
+
+  /// Particle indices ordered by cell Morton rank (stable): new[k] = old[order()[k]].
+  std::span<const Index> order() const { return sorted_; }
+
+  /// Cell coordinates of a position known to be valid (clamped into the grid).
+  Coord coord(const VecT& x) const {
+    Coord c;
+    for (int a = 0; a < Dim; ++a) {
+      auto k = static_cast<std::int64_t>(std::floor((x[a] - origin_[a]) * inv_cell_[a]));
+      if (domain_.periodic[a]) k = ((k % dims_[a]) + dims_[a]) % dims_[a];
+      c[a] = std::clamp<std::int64_t>(k, 0, dims_[a] - 1);
+    }
+    return c;
+  }
+
+  /// Calls f(j) for every bucketed particle j in the 3^Dim cells around coordinate c
+  /// (periodic axes wrap). Cells are visited in a fixed order.
+  template <class F>
+  void for_each_candidate(const Coord& c, F&& f) const {
+    constexpr int nb = Dim == 2 ? 9 : 27;
+    for (int k = 0; k < nb; ++k) {
+      Coord q;
+      bool inside = true;
+      int code = k;
+      for (int a = 0; a < Dim; ++a) {
+        q[a] = c[a] + (code % 3) - 1;
+        code /= 3;
+        if (q[a] < 0 || q[a] >= dims_[a]) {
+          if (!domain_.periodic[a]) { inside = false; break; }
+          q[a] = (q[a] + dims_[a]) % dims_[a];
+        }
+      }
+      if (!inside) continue;
+      const auto r = static_cast<std::size_t>(rank_[static_cast<std::size_t>(linear_of(q))]);
+      for (Index s = cell_start_[r]; s < cell_start_[r + 1]; ++s) f(sorted_[static_cast<std::size_t>(s)]);
+    }
+  }
+
+  std::size_t bytes() const {
+    return (rank_.capacity() + cell_start_.capacity() + fill_.capacity() + cell_of_.capacity() + sorted_.capacity()) * sizeof(Index);
+  }
+
+ private:
+  Index linear_of(const Coord& c) const {
+    std::int64_t l = 0;
+    for (int a = Dim - 1; a >= 0; --a) l = l * dims_[a] + c[a];
+    return static_cast<Index>(l);
+  }
+  Coord coord_of_linear(Index l) const {
+    Coord c;
+    std::int64_t r = l;
+    for (int a = 0; a < Dim; ++a) {
+      c[a] = r % dims_[a];
+      r /= dims_[a];
+    }
+    return c;
+  }
+  bool coord_checked(const VecT& x, Coord& c) const {
+    for (int a = 0; a < Dim; ++a) {
+      if (!std::isfinite(x[a])) return false;
+      if (!domain_.periodic[a] && (x[a] < origin_[a] || x[a] > upper_[a])) return false;
+    }
+    c = coord(x);
+    return true;
+  }
+  [[noreturn]] void throw_invalid(std::span<const VecT> x, std::span<const std::int64_t> ids, Index i) const {
+    const VecT& p = x[static_cast<std::size_t>(i)];
+    std::ostringstream os;
+    os.precision(9);
+    os << "position (";
+    for (int a = 0; a < Dim; ++a) os << (a ? ", " : "") << p[a];
+    bool finite = true;
+    for (int a = 0; a < Dim; ++a) finite = finite && std::isfinite(p[a]);
+    if (!finite) os << ") is not finite";
+    else {
+      os << ") is outside the domain [";
+      for (int a = 0; a < Dim; ++a) os << (a ? ", " : "") << origin_[a];
+      os << "] .. [";
+      for (int a = 0; a < Dim; ++a) os << (a ? ", " : "") << upper_[a];
+      os << "]";
+    }
+    const std::int64_t id = ids.empty() ? i : ids[static_cast<std::size_t>(i)];
+    throw InvalidParticle(i, id, os.str());
+  }
+
+  Domain<Dim, Scalar> domain_;
+  Scalar support_;
+  Coord dims_{};
+  VecT origin_, cell_, inv_cell_, upper_;
+  std::vector<Index> rank_;        // Morton rank of each linear cell index
+  std::vector<Index> cell_start_;  // size cells + 1, indexed by rank
+  std::vector<Index> fill_;
+  std::vector<Index> cell_of_;     // rank of each particle's cell
+  std::vector<Index> sorted_;      // particle indices by cell rank
+};
+
+}  // namespace unisph

@@ -1,0 +1,114 @@
+#pragma once
+/// Runtime configuration of an IncompressibleSolver and the statistics it reports, as plain
+/// structs (the CLI and the tests read them directly).
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "unisph/solver/sources.hpp"
+
+namespace unisph {
+
+enum class Method { iisph, dfsph, iisph_ric };
+
+inline const char* to_string(Method m) {
+  switch (m) {
+    case Method::iisph: return "iisph";
+    case Method::dfsph: return "dfsph";
+    case Method::iisph_ric: return "iisph-ric";
+  }
+  return "?";
+}
+
+/// A formulation is the list of solves it runs in one step (method.md §3):
+/// IISPH = [density], IISPH-RIC = [blended(alpha)], DFSPH = [density, divergence].
+inline std::vector<Source> formulation(Method m, double alpha) {
+  switch (m) {
+    case Method::iisph: return {DensityInvariance{}};
+    case Method::dfsph: return {DensityInvariance{}, DivergenceFree{}};
+    case Method::iisph_ric: return {Blended{alpha}};
+  }
+  return {};
+}
+
+enum class ViscosityModel { none, laplacian, xsph };
+enum class SurfaceTensionModel { none, akinci };
+
+struct SolverConfig {
+  /// Solves of one step, in order. Divergence solves run after the position update.
+  std::vector<Source> solves = formulation(Method::dfsph, 0.0);
+  double omega = 0.5;                  ///< Jacobi under-relaxation, (0, 1]
+  double tolerance = 1e-3;             ///< density-type solves: average relative compression
+  double divergence_tolerance = 1e-3;  ///< divergence solves
+  int max_iterations = 100;
+  int min_iterations = 2;
+  double warm_start = 0.5;             ///< p^0 = warm_start * previous solution
+  double boundary_gamma = 1.0;         ///< gamma of the boundary pressure term (method.md §2)
+
+  // Time step.
+  double cfl = 0.4;
+  double dt_min = 1e-6;
+  double dt_max = 5e-3;
+  double dt_fixed = 0;  ///< > 0: fixed step, CFL off
+
+  // Non-pressure forces: each costs nothing when off.
+  std::array<double, 3> gravity{0, -9.81, 0};  ///< components beyond Dim are ignored
+  double gravity_ramp_time = 0;                ///< gravity grows linearly to full over this time
+  ViscosityModel viscosity = ViscosityModel::none;
+  double viscosity_value = 0;                  ///< kinematic nu (laplacian) or XSPH epsilon
+  bool wall_no_slip = false;                   ///< viscosity also against the wall samples
+  SurfaceTensionModel surface_tension = SurfaceTensionModel::none;
+  double surface_tension_coefficient = 0;
+
+  int reorder_every = 25;  ///< Morton reorder of the fluid every N neighbour searches (0 = never)
+};
+
+struct SolveStats {
+  const char* name = "";
+  int iterations = 0;
+  double error = 0;  ///< final relative error (compression or divergence)
+  bool converged = true;
+};
+
+/// Wall seconds per phase of one step (method.md §4).
+struct PhaseTimes {
+  double neighbors = 0, density = 0, non_pressure = 0, integrate = 0;
+  std::array<double, 2> solve{0, 0};
+  double total() const { return neighbors + density + non_pressure + integrate + solve[0] + solve[1]; }
+};
+
+struct StepStats {
+  std::int64_t step = 0;  ///< 1-based number of the step just taken
+  double t = 0;           ///< time after the step
+  double dt = 0;
+  int n_solves = 0;
+  std::array<SolveStats, 2> solves{};
+  double density_error = 0;  ///< mean_i max(rho_i/rho0 - 1, 0) of the state after the step
+  double max_speed = 0;
+  PhaseTimes time;
+  double wall = 0;
+};
+
+struct SolveSummary {
+  std::string name;
+  double mean_iterations = 0;
+  int max_iterations = 0;
+  std::int64_t total_iterations = 0;
+  std::int64_t not_converged = 0;
+};
+
+struct RunSummary {
+  std::int64_t fluid_particles = 0, boundary_particles = 0;
+  std::int64_t steps = 0;
+  double sim_time = 0;
+  double wall_time = 0;
+  std::vector<SolveSummary> solves;
+  double mean_density_error = 0;  ///< mean over steps of StepStats::density_error
+  double max_density_error = 0;
+  PhaseTimes time;                 ///< totals
+  double particle_steps_per_second = 0;
+  double mean_dt = 0;
+};
+
+}  // namespace unisph

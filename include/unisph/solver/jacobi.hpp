@@ -1,0 +1,100 @@
+#pragma once
+/// The relaxed Jacobi solve of the PPE (method.md §2), written once for every source term.
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+#include "unisph/solver/config.hpp"
+#include "unisph/solver/sources.hpp"
+#include "unisph/sph/pressure.hpp"
+#include "unisph/util/parallel.hpp"
+
+namespace unisph {
+
+/// Everything a solve reads and the scratch it writes. Spans are sized to the fluid count.
+template <int Dim, class Scalar>
+struct JacobiSystem {
+  const PairTable<Dim, Scalar>* ff = nullptr;
+  std::span<const Vec<Dim, Scalar>> wall_grad;  ///< sum_b Psi_b gradW_ib
+  std::span<const Scalar> m, rho, drho_dt;
+  Scalar dt = 0, rho0 = 0, gamma = 1;
+  // scratch
+  std::span<Scalar> source, a_ii, p_rho2, residual;
+  std::span<Vec<Dim, Scalar>> a_p;
+};
+
+struct JacobiControl {
+  double omega = 0.5, tolerance = 1e-3;
+  int min_iterations = 2, max_iterations = 100;
+  double warm_start = 0.5;
+};
+
+/// Solves A p = s with relaxed Jacobi, p_i <- max(0, p_i + omega (s_i - (A p)_i) / a_ii).
+/// `p` holds the previous solution on entry (warm start) and the new one on exit; sys.a_p
+/// holds a^p(p) on exit. The error after iteration k is eta = avg_i max(0, (A p^k)_i - s_i)/rho0,
+/// i.e. the predicted relative compression (density-type sources) or dt * divergence
+/// (divergence source), free-surface deficits counting zero (method.md §3). The solve stops at
+/// the first p^k with eta <= tol and k >= min_iterations - 1 (so at least min_iterations operator
+/// applications), keeping p^k, or after max_iterations. Iterations = operator applications.
+template <int Dim, class Scalar, class Policy>
+SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>& sys, const JacobiControl& ctl,
+                          std::span<Scalar> p) {
+  const auto& ff = *sys.ff;
+  const Index n = ff.rows();
+  const Scalar dt2 = sys.dt * sys.dt;
+  const Scalar omega = static_cast<Scalar>(ctl.omega);
+  const Scalar warm = static_cast<Scalar>(ctl.warm_start);
+  const SourceContext<Scalar> ctx{sys.dt, sys.rho0, sys.rho, sys.drho_dt};
+  SolveStats st;
+  st.name = Policy::name;
+  if (n == 0) return st;
+
+  // Source and diagonal; the reference |a_ii| scales the threshold below which a particle
+  // (isolated, spray) is given zero pressure.
+  const Scalar aii_max = parallel_max<Scalar>(n, Scalar(0), [&](Index i) {
+    sys.source[i] = policy(ctx, i);
+    sys.a_ii[i] = ppe_diagonal_row(i, ff, sys.wall_grad[i], sys.m, sys.rho, dt2, sys.gamma);
+    return -sys.a_ii[i];
+  });
+  const Scalar aii_min = Scalar(1e-6) * aii_max;
+  parallel_for(n, [&](Index i) {
+    const bool active = -sys.a_ii[i] > aii_min;
+    p[i] = active ? std::max(Scalar(0), warm * p[i]) : Scalar(0);
+    if (!active) sys.a_ii[i] = 0;  // marks the particle as inactive below
+  });
+
+  const double inv_n_rho0 = 1.0 / (double(n) * double(sys.rho0));
+  auto update_p_rho2 = [&](Index i) { sys.p_rho2[i] = p[i] / (sys.rho[i] * sys.rho[i]); };
+  auto pressure_pass = [&] {
+    parallel_for(n, [&](Index i) {
+      sys.a_p[i] = pressure_acceleration_row(i, ff, sys.wall_grad[i], sys.m, std::span<const Scalar>(sys.p_rho2), sys.gamma);
+    });
+  };
+  parallel_for(n, update_p_rho2);
+  bool done = false;
+  for (int k = 0; k < ctl.max_iterations; ++k) {
+    pressure_pass();
+    // Residual s - A p^k and the error of p^k.
+    const double err_sum = parallel_sum<double>(n, [&](Index i) -> double {
+      const Scalar ap = ppe_product_row(i, ff, sys.wall_grad[i], sys.m, std::span<const Vec<Dim, Scalar>>(sys.a_p), dt2);
+      const Scalar resid = sys.source[i] - ap;
+      sys.residual[i] = resid;
+      return std::max(Scalar(0), -resid);
+    });
+    st.iterations = k + 1;
+    st.error = err_sum * inv_n_rho0;
+    if (k + 1 >= ctl.min_iterations && st.error <= ctl.tolerance) {
+      done = true;
+      break;
+    }
+    parallel_for(n, [&](Index i) {
+      if (sys.a_ii[i] != Scalar(0)) p[i] = std::max(Scalar(0), p[i] + omega * sys.residual[i] / sys.a_ii[i]);
+      update_p_rho2(i);
+    });
+  }
+  st.converged = done;
+  if (!done) pressure_pass();  // p was updated after the last evaluated error
+  return st;
+}
+
+}  // namespace unisph

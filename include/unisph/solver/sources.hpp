@@ -1,0 +1,76 @@
+#pragma once
+/// PPE source terms (method.md §3): the only thing in which IISPH, DFSPH's divergence stage and
+/// the relaxed IISPH-RIC constraint differ. Each is a small policy; the Jacobi loop, the
+/// operator and the convergence test are shared (solver/jacobi.hpp).
+#include <concepts>
+#include <span>
+#include <variant>
+
+#include "unisph/core/types.hpp"
+
+namespace unisph {
+
+/// What a source term may read, at the positions the solve runs at.
+template <class Scalar>
+struct SourceContext {
+  Scalar dt;
+  Scalar rho0;
+  std::span<const Scalar> rho;      ///< SPH density rho_i
+  std::span<const Scalar> drho_dt;  ///< (Drho/Dt)_i of the current velocity (v* before the position update)
+  Scalar scalar(double v) const { return static_cast<Scalar>(v); }
+};
+
+/// Density invariance (Ihmsen et al. 2014, eq. 5): s_i = rho0 - rho_i*, rho_i* = rho_i + dt (Drho/Dt)_i(v*).
+struct DensityInvariance {
+  static constexpr const char* name = "density";
+  static constexpr bool divergence = false;
+  template <class Scalar>
+  Scalar operator()(const SourceContext<Scalar>& c, Index i) const {
+    return c.rho0 - (c.rho[i] + c.dt * c.drho_dt[i]);
+  }
+};
+
+/// Divergence-free condition (Bender & Koschier 2015, eq. 8): s_i = -dt (Drho/Dt)_i(v).
+struct DivergenceFree {
+  static constexpr const char* name = "divergence";
+  static constexpr bool divergence = true;
+  template <class Scalar>
+  Scalar operator()(const SourceContext<Scalar>& c, Index i) const {
+    return -c.dt * c.drho_dt[i];
+  }
+};
+
+/// Relaxed / blended constraint: s_i = -dt (Drho/Dt)_i(v*) + alpha (rho0 - rho_i).
+/// alpha = 1 is exactly density invariance, alpha = 0 a pure divergence-free solve.
+struct Blended {
+  static constexpr const char* name = "blended";
+  static constexpr bool divergence = false;
+  double alpha = 0.01;
+  template <class Scalar>
+  Scalar operator()(const SourceContext<Scalar>& c, Index i) const {
+    return -c.dt * c.drho_dt[i] + c.scalar(alpha) * (c.rho0 - c.rho[i]);
+  }
+};
+
+/// The contract of a source term: a name, whether it is a divergence solve (its own tolerance,
+/// after the position update) and s_i from the context.
+template <class P, class Scalar = double>
+concept PpeSource = requires(const P& p, const SourceContext<Scalar>& c, Index i) {
+  { p(c, i) } -> std::convertible_to<Scalar>;
+  { P::name } -> std::convertible_to<const char*>;
+  { P::divergence } -> std::convertible_to<bool>;
+};
+
+using Source = std::variant<DensityInvariance, DivergenceFree, Blended>;
+
+static_assert(PpeSource<DensityInvariance> && PpeSource<DivergenceFree> && PpeSource<Blended>);
+static_assert(PpeSource<DensityInvariance, float> && PpeSource<Blended, float>);
+
+inline const char* source_name(const Source& s) {
+  return std::visit([](const auto& p) { return std::decay_t<decltype(p)>::name; }, s);
+}
+inline bool is_divergence(const Source& s) {
+  return std::visit([](const auto& p) { return std::decay_t<decltype(p)>::divergence; }, s);
+}
+
+}  // namespace unisph

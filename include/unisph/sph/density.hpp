@@ -1,0 +1,51 @@
+#pragma once
+#include <span>
+
+#include "unisph/sph/views.hpp"
+#include "unisph/util/parallel.hpp"
+
+namespace unisph {
+
+/// rho_i = m_i W(0) + sum_j m_j W_ij + sum_b Psi_b W_ib   (method.md §1; Akinci et al. 2012, eq. 4)
+template <int Dim, class Scalar>
+void compute_density(const PairTable<Dim, Scalar>& ff, const BoundaryView<Dim, Scalar>& wall,
+                     std::span<const Scalar> m, Scalar w0, std::span<Scalar> rho) {
+  const bool walls = wall.present();
+  parallel_for(ff.rows(), [&](Index i) {
+    Scalar sum = m[i] * w0;
+    for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) sum += m[ff.list.indices[k]] * ff.w[k];
+    if (walls) {
+      const auto& fb = *wall.pairs;
+      for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) sum += wall.psi[fb.list.indices[k]] * fb.w[k];
+    }
+    rho[i] = sum;
+  });
+}
+
+/// (Drho/Dt)_i(u) = sum_j m_j (u_i - u_j).gradW_ij + sum_b Psi_b (u_i - u_b).gradW_ib  (method.md §2)
+template <int Dim, class Scalar>
+void compute_density_rate(const PairTable<Dim, Scalar>& ff, const BoundaryView<Dim, Scalar>& wall,
+                          std::span<const Scalar> m, std::span<const Vec<Dim, Scalar>> u,
+                          std::span<Scalar> drho_dt) {
+  const bool walls = wall.present();
+  const bool moving = !wall.v.empty();
+  parallel_for(ff.rows(), [&](Index i) {
+    const Vec<Dim, Scalar> ui = u[i];
+    Scalar sum = 0;
+    for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
+      const Index j = ff.list.indices[k];
+      sum += m[j] * (ui - u[j]).dot(ff.grad_w[k]);
+    }
+    if (walls) {
+      const auto& fb = *wall.pairs;
+      for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
+        const Index b = fb.list.indices[k];
+        const Vec<Dim, Scalar> ub = moving ? Vec<Dim, Scalar>(ui - wall.v[b]) : ui;
+        sum += wall.psi[b] * ub.dot(fb.grad_w[k]);
+      }
+    }
+    drho_dt[i] = sum;
+  });
+}
+
+}  // namespace unisph

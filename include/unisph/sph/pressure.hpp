@@ -1,0 +1,95 @@
+#pragma once
+/// The shared PPE operator of method.md §2: pressure acceleration, the diagonal a_ii and the
+/// matrix-free product (A p)_i. Written once for every source term.
+#include <span>
+
+#include "unisph/sph/views.hpp"
+#include "unisph/util/parallel.hpp"
+
+namespace unisph {
+
+/// a_i^p = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) gradW_ij - gamma sum_b Psi_b (p_i/rho_i^2) gradW_ib
+/// (symmetric form; boundary by pressure mirroring, Akinci et al. 2012 eq. 10 for gamma = 1).
+/// `p_rho2` holds p_i / rho_i^2.
+/// `wall_grad_i` is sum_b Psi_b gradW_ib (see compute_wall_gradient; zero without walls).
+template <int Dim, class Scalar>
+inline Vec<Dim, Scalar> pressure_acceleration_row(Index i, const PairTable<Dim, Scalar>& ff,
+                                                  const Vec<Dim, Scalar>& wall_grad_i, std::span<const Scalar> m,
+                                                  std::span<const Scalar> p_rho2, Scalar gamma) {
+  const Scalar pi = p_rho2[i];
+  Vec<Dim, Scalar> a = (-gamma * pi) * wall_grad_i;
+  for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
+    const Index j = ff.list.indices[k];
+    a -= (m[j] * (pi + p_rho2[j])) * ff.grad_w[k];
+  }
+  return a;
+}
+
+/// g_i = sum_b Psi_b gradW_ib: fixed while positions are, so computed once per neighbour search.
+template <int Dim, class Scalar>
+void compute_wall_gradient(const BoundaryView<Dim, Scalar>& wall, Index n, std::span<Vec<Dim, Scalar>> g) {
+  if (!wall.present()) {
+    parallel_for(n, [&](Index i) { g[i] = Vec<Dim, Scalar>::Zero(); });
+    return;
+  }
+  const auto& fb = *wall.pairs;
+  parallel_for(n, [&](Index i) {
+    Vec<Dim, Scalar> sum = Vec<Dim, Scalar>::Zero();
+    for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) sum += wall.psi[fb.list.indices[k]] * fb.grad_w[k];
+    g[i] = sum;
+  });
+}
+
+template <int Dim, class Scalar>
+void compute_pressure_acceleration(const PairTable<Dim, Scalar>& ff, std::span<const Vec<Dim, Scalar>> wall_grad,
+                                   std::span<const Scalar> m, std::span<const Scalar> p_rho2, Scalar gamma,
+                                   std::span<Vec<Dim, Scalar>> a) {
+  parallel_for(ff.rows(), [&](Index i) { a[i] = pressure_acceleration_row(i, ff, wall_grad[i], m, p_rho2, gamma); });
+}
+
+/// (A p)_i = dt^2 [ sum_j m_j (a_i - a_j).gradW_ij + sum_b Psi_b a_i.gradW_ib ]  with a = a^p(p).
+template <int Dim, class Scalar>
+inline Scalar ppe_product_row(Index i, const PairTable<Dim, Scalar>& ff, const Vec<Dim, Scalar>& wall_grad_i,
+                              std::span<const Scalar> m, std::span<const Vec<Dim, Scalar>> a, Scalar dt2) {
+  const Vec<Dim, Scalar> ai = a[i];
+  Scalar sum = ai.dot(wall_grad_i);
+  for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
+    const Index j = ff.list.indices[k];
+    sum += m[j] * (ai - a[j]).dot(ff.grad_w[k]);
+  }
+  return dt2 * sum;
+}
+
+/// Diagonal of A (Ihmsen et al. 2014, eqs. 8-9, with the boundary terms of method.md §2):
+///   d_ii = -dt^2/rho_i^2 (sum_j m_j gradW_ij + gamma sum_b Psi_b gradW_ib)
+///   a_ii = sum_j m_j (d_ii - d_ji).gradW_ij + sum_b Psi_b d_ii.gradW_ib,  d_ji = dt^2 m_i/rho_i^2 gradW_ij
+template <int Dim, class Scalar>
+inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const Vec<Dim, Scalar>& sum_b,
+                               std::span<const Scalar> m, std::span<const Scalar> rho, Scalar dt2, Scalar gamma) {
+  const Scalar inv_rho2 = Scalar(1) / (rho[i] * rho[i]);
+  Vec<Dim, Scalar> sum_f = Vec<Dim, Scalar>::Zero();
+  Scalar sum_sq = 0;
+  for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
+    const Index j = ff.list.indices[k];
+    sum_f += m[j] * ff.grad_w[k];
+    sum_sq += m[j] * ff.grad_w[k].squaredNorm();
+  }
+  const Vec<Dim, Scalar> d_ii = (-dt2 * inv_rho2) * (sum_f + gamma * sum_b);
+  return d_ii.dot(sum_f + sum_b) - dt2 * m[i] * inv_rho2 * sum_sq;
+}
+
+template <int Dim, class Scalar>
+void compute_ppe_diagonal(const PairTable<Dim, Scalar>& ff, std::span<const Vec<Dim, Scalar>> wall_grad,
+                          std::span<const Scalar> m, std::span<const Scalar> rho, Scalar dt, Scalar gamma,
+                          std::span<Scalar> a_ii) {
+  parallel_for(ff.rows(), [&](Index i) { a_ii[i] = ppe_diagonal_row(i, ff, wall_grad[i], m, rho, dt * dt, gamma); });
+}
+
+template <int Dim, class Scalar>
+void compute_ppe_product(const PairTable<Dim, Scalar>& ff, std::span<const Vec<Dim, Scalar>> wall_grad,
+                         std::span<const Scalar> m, std::span<const Vec<Dim, Scalar>> a, Scalar dt,
+                         std::span<Scalar> ap) {
+  parallel_for(ff.rows(), [&](Index i) { ap[i] = ppe_product_row(i, ff, wall_grad[i], m, a, dt * dt); });
+}
+
+}  // namespace unisph

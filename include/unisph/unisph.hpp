@@ -1,0 +1,17 @@
+#pragma once
+/// Umbrella header: the whole templated core.
+#include "unisph/boundary/samplers.hpp"
+#include "unisph/boundary/volumes.hpp"
+#include "unisph/core/domain.hpp"
+#include "unisph/core/particle_set.hpp"
+#include "unisph/core/types.hpp"
+#include "unisph/kernel/cubic_spline.hpp"
+#include "unisph/kernel/wendland_c2.hpp"
+#include "unisph/neighbor/cell_grid.hpp"
+#include "unisph/neighbor/neighbor_search.hpp"
+#include "unisph/solver/incompressible_solver.hpp"
+#include "unisph/sph/density.hpp"
+#include "unisph/sph/pressure.hpp"
+#include "unisph/util/errors.hpp"
+#include "unisph/util/log.hpp"
+#include "unisph/util/parallel.hpp"

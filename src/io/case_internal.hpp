@@ -1,0 +1,74 @@
+#pragma once
+/// Private to src/io: what the TOML reader (case_loader.cpp, the only toml11 translation
+/// unit) hands to the checks and resolution (case_model.cpp, no TOML types).
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "unisph/io/case.hpp"
+
+namespace unisph::io::detail {
+
+/// The file name that marks a value as coming from a command-line override.
+inline constexpr std::string_view set_origin = "--set";
+
+/// Where a value came from.
+struct Where {
+  std::string file;  ///< display name, or set_origin
+  int line = 0;      ///< 0: no line (override, missing key, the file as a whole)
+  int column = 0;
+  bool from_set() const { return file == set_origin; }
+};
+
+/// The issues found so far, and where each key that was given came from.
+class Diagnostics {
+ public:
+  explicit Diagnostics(std::string file) : file_(std::move(file)) {}
+
+  /// Records that `key` (dotted, "block[0].min") was given, at `where`.
+  void given(const std::string& key, Where where) { given_[key] = std::move(where); }
+  bool was_given(const std::string& key) const { return given_.count(key) != 0; }
+  /// Where `key` was given; else where its closest given parent was; else the file, line 0.
+  Where where(std::string key) const;
+
+  void error(const Where& where, std::string key, std::string message);
+  /// Error at where(key).
+  void error(const std::string& key, std::string message) { error(where(key), key, std::move(message)); }
+  /// True when an issue was recorded for `key` or a key inside it ("block[0]" covers
+  /// "block[0].min"); checks that depend on a bad value skip themselves.
+  bool bad(std::string_view key) const;
+  /// True when an issue was recorded for exactly `key`.
+  bool bad_here(std::string_view key) const;
+  bool any() const { return !issues_.empty(); }
+  /// Throws CaseError with every issue, file issues by line (line-less last), overrides after.
+  [[noreturn]] void raise() const;
+
+  const std::string& file() const { return file_; }
+
+ private:
+  struct Entry {
+    Where where;
+    CaseIssue issue;
+  };
+  std::string file_;
+  std::map<std::string, Where> given_;
+  std::vector<Entry> issues_;
+};
+
+/// Optimal-string-alignment distance (Levenshtein plus adjacent transpositions).
+std::size_t edit_distance(std::string_view a, std::string_view b);
+/// The closest of `valid` to `word` when close enough to be a likely typo, else "".
+std::string_view closest(std::string_view word, const std::vector<std::string_view>& valid);
+/// "a, b, c".
+std::string join(const std::vector<std::string_view>& words);
+/// Shortest text that reads back to exactly x ("1.4", "1e-06", "1000").
+std::string format_number(double x);
+/// "[0, 1.5]": the first `dim` components.
+std::string format_vec(const Vec3& v, int dim);
+
+/// Semantic checks (ranges, geometry, consistency) and resolution of the defaults that depend
+/// on other values. Run on a Case filled by the reader; `given` tells what the file said.
+void check_and_resolve(Case& c, Diagnostics& d);
+
+}  // namespace unisph::io::detail

@@ -1,0 +1,626 @@
+/// Case file reading: the only translation unit that includes toml11 (it compiles slowly).
+/// Here: TOML syntax, `--set` overrides, unknown keys, types, enum words and vector lengths,
+/// and where every value came from. The checks on values (ranges, geometry, consistency) and
+/// the resolved defaults are in case_model.cpp, on the plain structs.
+#include <toml.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <sstream>
+#include <system_error>
+
+#include "case_internal.hpp"
+#include "unisph/io/case_loader.hpp"
+
+namespace unisph::io {
+namespace {
+
+using detail::Diagnostics;
+using detail::Where;
+using Words = std::vector<std::string_view>;
+
+template <std::size_t N>
+Words words(const std::array<std::string_view, N>& a) {
+  return Words(a.begin(), a.end());
+}
+
+bool contains(const Words& ws, std::string_view w) { return std::find(ws.begin(), ws.end(), w) != ws.end(); }
+
+Where where_of(const toml::value& v) {
+  const toml::source_location loc = v.location();
+  if (loc.file_name() == detail::set_origin) return Where{std::string(detail::set_origin), 0, 0};
+  return Where{loc.file_name(), static_cast<int>(loc.line()), static_cast<int>(loc.column())};
+}
+
+/// "string \"abc\"", "integer 3", "an array", ... for "expected X, got Y".
+std::string describe(const toml::value& v) {
+  switch (v.type()) {
+    case toml::value_t::boolean: return std::string("boolean ") + (v.as_boolean() ? "true" : "false");
+    case toml::value_t::integer: return "integer " + std::to_string(v.as_integer());
+    case toml::value_t::floating: return "float " + detail::format_number(v.as_floating());
+    case toml::value_t::string: return "string \"" + v.as_string().str + "\"";
+    case toml::value_t::array: return "an array";
+    case toml::value_t::table: return "a table";
+    default: return "a date/time";
+  }
+}
+
+/// A table being read and its dotted path ("" for the root, "block[0]", "fluid.viscosity").
+struct Node {
+  const toml::value* v = nullptr;  // null: absent, or not a table (already reported)
+  std::string path;
+  std::string key(std::string_view k) const { return path.empty() ? std::string(k) : path + "." + std::string(k); }
+};
+
+/// Typed access to a TOML tree; every problem goes to the Diagnostics and reading goes on.
+/// Each getter leaves `out` unchanged and returns false when the key is absent or bad.
+class Reader {
+ public:
+  explicit Reader(Diagnostics& d) : d_(d) {}
+  int dim = 0;  // 2 or 3 once `dimension` is known; 0: vectors of 2 or 3 are accepted
+
+  const toml::value* find(const Node& t, std::string_view k) {
+    if (t.v == nullptr) return nullptr;
+    const auto& tab = t.v->as_table();
+    const auto it = tab.find(std::string(k));
+    if (it == tab.end()) return nullptr;
+    d_.given(t.key(k), where_of(it->second));
+    return &it->second;
+  }
+  bool has(const Node& t, std::string_view k) const {
+    return t.v != nullptr && t.v->as_table().count(std::string(k)) != 0;
+  }
+  /// Reports a missing required key (at the table's line); true when present.
+  bool require(const Node& t, std::string_view k) {
+    if (has(t, k)) return true;
+    d_.error(d_.where(t.path), t.key(k), "required key is missing");
+    return false;
+  }
+  void wrong_type(const std::string& key, const toml::value& v, std::string_view expected) {
+    d_.error(where_of(v), key, "expected " + std::string(expected) + ", got " + describe(v));
+  }
+
+  bool number_value(const toml::value& v, const std::string& key, double& out) {
+    double x = 0.0;
+    if (v.is_floating()) x = v.as_floating();
+    else if (v.is_integer()) x = static_cast<double>(v.as_integer());
+    else return wrong_type(key, v, "a number"), false;
+    if (!std::isfinite(x)) return d_.error(where_of(v), key, "expected a finite number, got " + describe(v)), false;
+    out = x;
+    return true;
+  }
+  bool number(const Node& t, std::string_view k, double& out) {
+    const toml::value* v = find(t, k);
+    return v != nullptr && number_value(*v, t.key(k), out);
+  }
+  bool integer(const Node& t, std::string_view k, int& out) {
+    const toml::value* v = find(t, k);
+    if (v == nullptr) return false;
+    if (!v->is_integer()) return wrong_type(t.key(k), *v, "an integer"), false;
+    const auto x = v->as_integer();
+    if (x < -1000000000 || x > 1000000000) return d_.error(where_of(*v), t.key(k), std::to_string(x) + " is out of range"), false;
+    out = static_cast<int>(x);
+    return true;
+  }
+  bool boolean(const Node& t, std::string_view k, bool& out) {
+    const toml::value* v = find(t, k);
+    if (v == nullptr) return false;
+    if (!v->is_boolean()) return wrong_type(t.key(k), *v, "a boolean (true or false)"), false;
+    out = v->as_boolean();
+    return true;
+  }
+  bool string_value(const toml::value& v, const std::string& key, std::string& out) {
+    if (!v.is_string()) return wrong_type(key, v, "a string"), false;
+    out = v.as_string().str;
+    return true;
+  }
+  bool string(const Node& t, std::string_view k, std::string& out) {
+    const toml::value* v = find(t, k);
+    return v != nullptr && string_value(*v, t.key(k), out);
+  }
+  /// An enum from its names table (index = enumerator).
+  template <class E>
+  bool choice_value(const toml::value& v, const std::string& key, const Words& names, E& out) {
+    std::string s;
+    if (!string_value(v, key, s)) return false;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == s) return out = static_cast<E>(i), true;
+    d_.error(where_of(v), key, "unknown value \"" + s + "\"; valid: " + detail::join(names));
+    return false;
+  }
+  template <class E>
+  bool choice(const Node& t, std::string_view k, const Words& names, E& out) {
+    const toml::value* v = find(t, k);
+    return v != nullptr && choice_value(*v, t.key(k), names, out);
+  }
+
+  /// An array of `dim` numbers (2 or 3 while the dimension is unknown).
+  bool vec_value(const toml::value& v, const std::string& key, Vec3& out) {
+    const std::string what = dim != 0 ? std::to_string(dim) + " numbers" : "2 or 3 numbers";
+    if (!v.is_array()) return wrong_type(key, v, "an array of " + what), false;
+    const auto& a = v.as_array();
+    if (!length_ok(a.size()))
+      return d_.error(where_of(v), key, "expected " + what + dim_note() + ", got " + std::to_string(a.size())), false;
+    Vec3 r{};
+    bool ok = true;
+    for (std::size_t i = 0; i < a.size(); ++i) ok = number_value(a[i], key + "[" + std::to_string(i) + "]", r[i]) && ok;
+    if (ok) out = r;
+    return ok;
+  }
+  bool vec(const Node& t, std::string_view k, Vec3& out) {
+    const toml::value* v = find(t, k);
+    return v != nullptr && vec_value(*v, t.key(k), out);
+  }
+  /// An array of `dim` rows of `dim` numbers.
+  bool mat(const Node& t, std::string_view k, Mat3& out) {
+    const toml::value* v = find(t, k);
+    if (v == nullptr) return false;
+    const std::string key = t.key(k);
+    if (!v->is_array() || !length_ok(v->as_array().size()))
+      return d_.error(where_of(*v), key, "expected " + (dim != 0 ? std::to_string(dim) : std::string("2 or 3")) +
+                                             " rows of numbers" + dim_note() + ", got " +
+                                             (v->is_array() ? std::to_string(v->as_array().size()) + " rows" : describe(*v))),
+             false;
+    Mat3 r{};
+    bool ok = true;
+    const auto& rows = v->as_array();
+    const int saved = dim;
+    dim = static_cast<int>(rows.size());  // rows as long as there are rows
+    for (std::size_t i = 0; i < rows.size(); ++i) ok = vec_value(rows[i], key + "[" + std::to_string(i) + "]", r[i]) && ok;
+    dim = saved;
+    if (ok) out = r;
+    return ok;
+  }
+  /// An array of `dim` booleans.
+  bool bools(const Node& t, std::string_view k, std::array<bool, 3>& out) {
+    const toml::value* v = find(t, k);
+    if (v == nullptr) return false;
+    const std::string key = t.key(k);
+    const std::string what = (dim != 0 ? std::to_string(dim) : std::string("2 or 3")) + " booleans";
+    if (!v->is_array()) return wrong_type(key, *v, "an array of " + what), false;
+    const auto& a = v->as_array();
+    if (!length_ok(a.size())) return d_.error(where_of(*v), key, "expected " + what + dim_note() + ", got " + std::to_string(a.size())), false;
+    std::array<bool, 3> r{};
+    bool ok = true;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (a[i].is_boolean()) r[i] = a[i].as_boolean();
+      else ok = (wrong_type(key + "[" + std::to_string(i) + "]", a[i], "a boolean"), false);
+    }
+    if (ok) out = r;
+    return ok;
+  }
+  /// The elements of an array (any types), each recorded as given at "key[i]".
+  const toml::array* array(const Node& t, std::string_view k, std::string_view what) {
+    const toml::value* v = find(t, k);
+    if (v == nullptr) return nullptr;
+    if (!v->is_array()) return wrong_type(t.key(k), *v, what), nullptr;
+    const auto& a = v->as_array();
+    for (std::size_t i = 0; i < a.size(); ++i) d_.given(t.key(k) + "[" + std::to_string(i) + "]", where_of(a[i]));
+    return &a;
+  }
+
+  Node table(const Node& t, std::string_view k) {
+    Node n{nullptr, t.key(k)};
+    const toml::value* v = find(t, k);
+    if (v != nullptr && v->is_table()) n.v = v;
+    else if (v != nullptr) wrong_type(n.path, *v, "a table");
+    return n;
+  }
+  /// `[[k]]` entries; an entry that is not a table is reported and has a null Node.
+  std::vector<Node> table_array(const Node& t, std::string_view k) {
+    std::vector<Node> out;
+    const toml::value* v = find(t, k);
+    if (v == nullptr) return out;
+    if (!v->is_array()) return wrong_type(t.key(k), *v, "an array of tables ([[" + std::string(k) + "]])"), out;
+    const auto& a = v->as_array();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      Node n{nullptr, t.key(k) + "[" + std::to_string(i) + "]"};
+      d_.given(n.path, where_of(a[i]));
+      if (a[i].is_table()) n.v = &a[i];
+      else wrong_type(n.path, a[i], "a table");
+      out.push_back(n);
+    }
+    return out;
+  }
+
+  /// Reports every key of t not in `allowed`. `why_not(key)` explains a key that is valid
+  /// elsewhere ("not used by a plane wall"), or returns "" for a plain unknown key.
+  template <class WhyNot>
+  void check_keys(const Node& t, const Words& allowed, WhyNot why_not) {
+    if (t.v == nullptr) return;
+    std::vector<std::string> unknown;
+    for (const auto& kv : t.v->as_table())
+      if (!contains(allowed, kv.first)) unknown.push_back(kv.first);
+    std::sort(unknown.begin(), unknown.end());  // a deterministic order within one line
+    for (const std::string& k : unknown) {
+      std::string msg = why_not(k);
+      if (!msg.empty()) msg += "; valid: " + detail::join(allowed);
+      else if (const auto s = detail::closest(k, allowed); !s.empty()) msg = "unknown key (did you mean \"" + std::string(s) + "\"?)";
+      else msg = "unknown key; valid: " + detail::join(allowed);
+      d_.error(where_of(t.v->as_table().at(k)), t.key(k), msg);
+    }
+  }
+  void check_keys(const Node& t, const Words& allowed) {
+    check_keys(t, allowed, [](const std::string&) { return std::string(); });
+  }
+
+  Diagnostics& diag() { return d_; }
+
+ private:
+  bool length_ok(std::size_t n) const { return dim != 0 ? n == static_cast<std::size_t>(dim) : (n == 2 || n == 3); }
+  std::string dim_note() const { return dim != 0 ? " (dimension = " + std::to_string(dim) + ")" : ""; }
+  Diagnostics& d_;
+};
+
+/// Keys allowed in `t` given a kind: `common` plus `of_kind`; keys of other kinds (in `all`)
+/// are explained with `kind_text` ("a \"plane\" wall").
+void check_kind_keys(Reader& r, const Node& t, Words allowed, const Words& all, const std::string& kind_text) {
+  r.check_keys(t, allowed, [&](const std::string& k) {
+    return contains(all, k) ? "not used by " + kind_text : std::string();
+  });
+}
+
+Words operator+(Words a, const Words& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+void read_block(Reader& r, const Node& b, FluidBlock& out) {
+  bool shape_ok = true;
+  std::string shape;
+  if (r.string(b, "shape", shape)) {
+    if (shape == "box") out.shape = BlockShape::box;
+    else if (shape == "circle" || shape == "sphere") out.shape = BlockShape::sphere;
+    else shape_ok = false, r.diag().error(b.key("shape"), "unknown value \"" + shape + "\"; valid: box, circle, sphere");
+  } else if (r.has(b, "shape")) {
+    shape_ok = false;
+  }
+  const bool field_ok = !r.has(b, "initial_velocity") ||
+                        r.choice(b, "initial_velocity", words(velocity_field_names), out.initial_velocity);
+  const Words box{"min", "max"}, sphere{"center", "radius"}, linear{"velocity", "velocity_gradient"}, tgv{"taylor_green"};
+  Words allowed{"shape", "initial_velocity"};
+  if (shape_ok) allowed = allowed + (out.shape == BlockShape::box ? box : sphere);
+  else allowed = allowed + box + sphere;
+  if (field_ok) allowed = allowed + (out.initial_velocity == VelocityField::linear ? linear : tgv);
+  else allowed = allowed + linear + tgv;
+  const std::string shape_text = out.shape == BlockShape::box ? "a box block" : "a " + (r.dim == 3 ? std::string("sphere") : std::string("circle")) + " block";
+  r.check_keys(b, allowed, [&](const std::string& k) {
+    if (contains(box, k) || contains(sphere, k)) return "not used by " + shape_text;
+    if (contains(linear, k) || contains(tgv, k))
+      return "not used with initial_velocity = \"" + std::string(to_string(out.initial_velocity)) + "\"";
+    return std::string();
+  });
+  if (shape_ok && out.shape == BlockShape::box) {
+    if (r.require(b, "min")) r.vec(b, "min", out.min);
+    if (r.require(b, "max")) r.vec(b, "max", out.max);
+  } else if (shape_ok) {
+    if (r.require(b, "center")) r.vec(b, "center", out.center);
+    if (r.require(b, "radius")) r.number(b, "radius", out.radius);
+  }
+  if (field_ok && out.initial_velocity == VelocityField::linear) {
+    r.vec(b, "velocity", out.velocity);
+    r.mat(b, "velocity_gradient", out.velocity_gradient);
+  } else if (field_ok) {
+    const Node tg = r.table(b, "taylor_green");
+    r.check_keys(tg, {"amplitude", "length"});
+    r.number(tg, "amplitude", out.taylor_green.amplitude);
+    r.number(tg, "length", out.taylor_green.length);
+  }
+}
+
+void read_wall(Reader& r, const Node& w, Wall& out) {
+  const bool kind_ok = r.require(w, "kind") && r.choice(w, "kind", words(wall_kind_names), out.kind);
+  const Words common{"kind", "velocity", "layers"}, tank{"min", "max", "open_top"}, plane{"point", "normal"};
+  const Words own = out.kind == WallKind::plane ? plane : out.kind == WallKind::tank ? tank : Words{"min", "max"};
+  check_kind_keys(r, w, kind_ok ? common + own : common + tank + plane, common + tank + plane,
+                  "a \"" + std::string(to_string(out.kind)) + "\" wall");
+  r.vec(w, "velocity", out.velocity);
+  r.integer(w, "layers", out.layers);
+  if (!kind_ok) return;
+  if (out.kind == WallKind::plane) {
+    if (r.require(w, "point")) r.vec(w, "point", out.point);
+    if (r.require(w, "normal")) r.vec(w, "normal", out.normal);
+  } else {
+    if (r.require(w, "min")) r.vec(w, "min", out.min);
+    if (r.require(w, "max")) r.vec(w, "max", out.max);
+    if (out.kind == WallKind::tank) r.boolean(w, "open_top", out.open_top);
+  }
+}
+
+void read_probe(Reader& r, const Node& p, Probe& out) {
+  const bool kind_ok = r.require(p, "kind") && r.choice(p, "kind", words(probe_kind_names), out.kind);
+  if (r.require(p, "name")) r.string(p, "name", out.name);
+  const Words common{"kind", "name"}, point{"point"}, gauge{"x", "z"}, front{"axis", "floor"};
+  Words own = out.kind == ProbeKind::water_height ? gauge : out.kind == ProbeKind::surge_front ? front : point;
+  if (r.dim == 2 && out.kind == ProbeKind::water_height) own = {"x"};
+  r.check_keys(p, kind_ok ? common + own : common + point + gauge + front, [&](const std::string& k) {
+    if (k == "z" && r.dim == 2 && out.kind == ProbeKind::water_height) return std::string("not used in 2D");
+    if (contains(point + gauge + front, k)) return "not used by a \"" + std::string(to_string(out.kind)) + "\" probe";
+    return std::string();
+  });
+  if (!kind_ok) return;
+  switch (out.kind) {
+    case ProbeKind::pressure:
+    case ProbeKind::velocity:
+      if (r.require(p, "point")) r.vec(p, "point", out.point);
+      break;
+    case ProbeKind::water_height:
+      if (r.require(p, "x")) r.number(p, "x", out.x);
+      if (r.dim == 3 && r.require(p, "z")) r.number(p, "z", out.z);
+      break;
+    case ProbeKind::surge_front: {
+      std::string axis;
+      if (r.string(p, "axis", axis)) {
+        if (axis == "x") out.axis = 0;
+        else if (axis == "z" && r.dim != 2) out.axis = 2;
+        else r.diag().error(p.key("axis"), "unknown value \"" + axis + "\"; valid: " + (r.dim == 2 ? "x" : "x, z"));
+      }
+      r.number(p, "floor", out.floor);
+      break;
+    }
+  }
+}
+
+void read_case(const toml::value& root, Case& c, Diagnostics& d) {
+  Reader r(d);
+  const Node top{&root, ""};
+  r.check_keys(top, {"description", "dimension", "scalar", "gravity", "gravity_ramp_time", "fluid", "particles",
+                     "domain", "block", "wall", "solver", "time", "output", "probes", "probe"});
+  r.string(top, "description", c.description);
+  if (r.require(top, "dimension") && r.integer(top, "dimension", c.dimension)) {
+    if (c.dimension == 2 || c.dimension == 3) r.dim = c.dimension;
+    else d.error("dimension", std::to_string(c.dimension) + " is not valid; valid: 2, 3");
+  }
+  r.choice(top, "scalar", words(scalar_type_names), c.scalar);
+  r.vec(top, "gravity", c.gravity);
+  r.number(top, "gravity_ramp_time", c.gravity_ramp_time);
+
+  const Node fluid = r.table(top, "fluid");
+  r.check_keys(fluid, {"rest_density", "viscosity", "surface_tension"});
+  r.number(fluid, "rest_density", c.fluid.rest_density);
+  const Node visc = r.table(fluid, "viscosity");
+  r.check_keys(visc, {"model", "value"});
+  r.choice(visc, "model", words(viscosity_model_names), c.fluid.viscosity.model);
+  r.number(visc, "value", c.fluid.viscosity.value);
+  const Node tension = r.table(fluid, "surface_tension");
+  r.check_keys(tension, {"model", "coefficient"});
+  r.choice(tension, "model", words(surface_tension_model_names), c.fluid.surface_tension.model);
+  r.number(tension, "coefficient", c.fluid.surface_tension.coefficient);
+
+  const Node particles = r.table(top, "particles");
+  r.check_keys(particles, {"spacing", "h_over_dx", "kernel"});
+  if (r.require(particles, "spacing")) r.number(particles, "spacing", c.particles.spacing);
+  r.number(particles, "h_over_dx", c.particles.h_over_dx);
+  r.choice(particles, "kernel", words(kernel_type_names), c.particles.kernel);
+
+  const Node domain = r.table(top, "domain");
+  r.check_keys(domain, {"min", "max", "periodic"});
+  if (r.require(domain, "min")) r.vec(domain, "min", c.domain.min);
+  if (r.require(domain, "max")) r.vec(domain, "max", c.domain.max);
+  r.bools(domain, "periodic", c.domain.periodic);
+
+  for (const Node& b : r.table_array(top, "block")) {
+    c.blocks.emplace_back();
+    if (b.v != nullptr) read_block(r, b, c.blocks.back());
+  }
+  for (const Node& w : r.table_array(top, "wall")) {
+    c.walls.emplace_back();
+    if (w.v != nullptr) read_wall(r, w, c.walls.back());
+  }
+
+  const Node solver = r.table(top, "solver");
+  r.check_keys(solver, {"method", "omega", "tolerance", "divergence_tolerance", "max_iterations", "min_iterations",
+                        "alpha", "warm_start", "boundary_pressure_gamma"});
+  r.choice(solver, "method", words(method_names), c.solver.method);
+  r.number(solver, "omega", c.solver.omega);
+  r.number(solver, "tolerance", c.solver.tolerance);
+  r.number(solver, "divergence_tolerance", c.solver.divergence_tolerance);
+  r.integer(solver, "max_iterations", c.solver.max_iterations);
+  r.integer(solver, "min_iterations", c.solver.min_iterations);
+  r.number(solver, "alpha", c.solver.alpha);
+  r.number(solver, "warm_start", c.solver.warm_start);
+  r.number(solver, "boundary_pressure_gamma", c.solver.boundary_pressure_gamma);
+
+  const Node time = r.table(top, "time");
+  r.check_keys(time, {"end", "cfl", "dt_min", "dt_max", "dt_fixed"});
+  if (r.require(time, "end")) r.number(time, "end", c.time.end);
+  r.number(time, "cfl", c.time.cfl);
+  r.number(time, "dt_min", c.time.dt_min);
+  r.number(time, "dt_max", c.time.dt_max);
+  if (double dt = 0.0; r.number(time, "dt_fixed", dt)) c.time.dt_fixed = dt;
+
+  const Node output = r.table(top, "output");
+  r.check_keys(output, {"every", "formats", "fields", "compress"});
+  r.number(output, "every", c.output.every);
+  if (const toml::array* a = r.array(output, "formats", "an array of strings")) {
+    c.output.formats.clear();
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      OutputFormat f{};
+      if (r.choice_value((*a)[i], output.key("formats") + "[" + std::to_string(i) + "]", words(output_format_names), f))
+        c.output.formats.push_back(f);
+    }
+  }
+  if (const toml::array* a = r.array(output, "fields", "an array of strings")) {
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      std::string s;
+      r.string_value((*a)[i], output.key("fields") + "[" + std::to_string(i) + "]", s);
+      c.output.fields.push_back(s);  // names are checked in case_model.cpp; keeps indices aligned
+    }
+  }
+  r.boolean(output, "compress", c.output.compress);
+
+  const Node probes = r.table(top, "probes");
+  r.check_keys(probes, {"every"});
+  r.number(probes, "every", c.probe_every);
+  for (const Node& p : r.table_array(top, "probe")) {
+    c.probes.emplace_back();
+    if (p.v != nullptr) read_probe(r, p, c.probes.back());
+  }
+}
+
+// ---- Overrides --------------------------------------------------------------------------
+
+struct KeyPart {
+  std::string name;  // empty for an index
+  std::size_t index = 0;
+};
+
+bool is_name_char(char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-'; }
+bool is_digits(std::string_view s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+}
+
+/// "a.b", "block.0.min", "block[0].min" -> parts; false on anything else.
+bool split_key(std::string_view key, std::vector<KeyPart>& parts) {
+  std::size_t i = 0;
+  while (i < key.size()) {
+    std::string_view seg;
+    bool bracket = false;
+    if (key[i] == '[') {
+      const std::size_t j = key.find(']', i);
+      if (j == std::string_view::npos) return false;
+      seg = key.substr(i + 1, j - i - 1);
+      bracket = true;
+      i = j + 1;
+    } else {
+      std::size_t j = i;
+      while (j < key.size() && is_name_char(key[j])) ++j;
+      seg = key.substr(i, j - i);
+      i = j;
+    }
+    if (seg.empty() || (bracket && !is_digits(seg))) return false;
+    if (is_digits(seg) && seg.size() < 7) parts.push_back(KeyPart{"", std::stoul(std::string(seg))});
+    else if (is_digits(seg) || bracket) return false;
+    else parts.push_back(KeyPart{std::string(seg), 0});
+    if (i < key.size()) {
+      if (key[i] == '.' && i + 1 < key.size()) ++i;
+      else if (key[i] != '[') return false;
+    }
+  }
+  return !parts.empty() && !parts.front().name.empty();
+}
+
+std::string display(const std::vector<KeyPart>& parts, std::size_t n) {
+  std::string s;
+  for (std::size_t i = 0; i < n && i < parts.size(); ++i)
+    s += parts[i].name.empty() ? "[" + std::to_string(parts[i].index) + "]" : (i ? "." : "") + parts[i].name;
+  return s;
+}
+
+/// A TOML value parsed from override text, located at set_origin; nullopt if it is not one.
+std::optional<toml::value> parse_set_value(const std::string& text) {
+  std::istringstream in("v = " + text);
+  try {
+    const toml::value doc = toml::parse(in, std::string(detail::set_origin));
+    if (doc.as_table().size() == 1 && doc.contains("v")) return doc.at("v");
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+bool is_bare_word(std::string_view s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  if (s == "true" || s == "false" || s == "inf" || s == "nan") return false;
+  return std::all_of(s.begin(), s.end(), [](char ch) { return is_name_char(ch) || ch == '.'; });
+}
+
+std::string trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string_view::npos) return {};
+  return std::string(s.substr(b, s.find_last_not_of(" \t") - b + 1));
+}
+
+void apply_override(toml::value& root, const std::string& text, Diagnostics& d) {
+  const Where set{std::string(detail::set_origin), 0, 0};
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos) return d.error(set, trim(text), "expected key=value, e.g. --set solver.omega=0.3");
+  const std::string key = trim(std::string_view(text).substr(0, eq));
+  const std::string value_text = trim(std::string_view(text).substr(eq + 1));
+  std::vector<KeyPart> parts;
+  if (!split_key(key, parts))
+    return d.error(set, key, "not a key; expected dotted names with optional indices, e.g. solver.omega or block[0].min");
+  const std::string shown = display(parts, parts.size());
+  std::optional<toml::value> value =
+      is_bare_word(value_text) ? parse_set_value("\"" + value_text + "\"") : parse_set_value(value_text);
+  if (!value)
+    return d.error(set, shown, "cannot read \"" + value_text +
+                                   "\" as a TOML value (a number, true/false, an [array], a \"string\" or a bare word)");
+  toml::value* node = &root;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const KeyPart& part = parts[i];
+    const bool last = i + 1 == parts.size();
+    const std::string here = display(parts, i);  // the container's key
+    if (!part.name.empty()) {
+      if (!node->is_table()) {
+        const std::string hint = node->is_array() ? "; give an index, e.g. " + here + "[0]." + part.name : "";
+        return d.error(set, shown, here + " is not a table" + hint);
+      }
+      auto& tab = node->as_table();
+      const bool next_is_index = !last && parts[i + 1].name.empty();
+      if (last) return void(tab[part.name] = *value);
+      if (tab.count(part.name) == 0) {
+        if (next_is_index) return d.error(set, shown, "the case has no " + display(parts, i + 1) + " entries; an override cannot add one");
+        tab[part.name] = *parse_set_value("{}");
+      }
+      node = &tab[part.name];
+    } else {
+      if (!node->is_array()) return d.error(set, shown, here + " is not an array");
+      auto& arr = node->as_array();
+      if (part.index >= arr.size())
+        return d.error(set, shown, "index " + std::to_string(part.index) + " is past the end (" + here + " has " +
+                                       std::to_string(arr.size()) + " entries); an override cannot add an entry");
+      if (last) return void(arr[part.index] = *value);
+      node = &arr[part.index];
+    }
+  }
+}
+
+}  // namespace
+
+Case load_case_from_string(std::string_view text, std::string_view display_name, const std::vector<std::string>& overrides) {
+  Diagnostics d{std::string(display_name)};
+  toml::value root;
+  try {
+    std::istringstream in{std::string(text)};
+    root = toml::parse(in, std::string(display_name));
+  } catch (const toml::exception& e) {
+    std::string msg = e.what();
+    if (msg.rfind("[error] ", 0) == 0) msg.erase(0, 8);
+    d.error(Where{std::string(display_name), static_cast<int>(e.location().line()), 0}, "", "syntax error: " + msg);
+    d.raise();
+  } catch (const std::exception& e) {  // toml11 reports a few problems as std::runtime_error
+    d.error(Where{std::string(display_name), 0, 0}, "", std::string("cannot parse: ") + e.what());
+    d.raise();
+  }
+  for (const std::string& o : overrides) apply_override(root, o, d);
+  Case c;
+  read_case(root, c, d);
+  detail::check_and_resolve(c, d);
+  if (d.any()) d.raise();
+  return c;
+}
+
+Case load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  const std::string name = file.string();
+  std::error_code ec;
+  const auto status = std::filesystem::status(file, ec);
+  std::string problem;
+  std::string text;
+  if (!std::filesystem::exists(status)) {
+    problem = "case file not found";
+  } else if (std::filesystem::is_directory(status)) {
+    problem = "is a directory, not a case file";
+  } else {
+    std::ifstream in(file, std::ios::binary);
+    if (in) text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (!in.is_open() || in.bad()) problem = "cannot read the case file";
+  }
+  if (!problem.empty()) throw CaseError({CaseIssue{name, 0, "", problem}});
+  return load_case_from_string(text, name, overrides);
+}
+
+}  // namespace unisph::io

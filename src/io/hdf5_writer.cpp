@@ -1,0 +1,351 @@
+#include "unisph/io/hdf5_writer.hpp"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <numeric>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "unisph/io/atomic_file.hpp"
+#include "unisph/util/errors.hpp"
+
+namespace unisph::io {
+
+namespace {
+
+// Target chunk size in bytes: large enough for gzip and fast bulk writes, small enough that a
+// reader of a few points does not decompress a whole frame.
+constexpr std::size_t chunk_bytes = std::size_t{1} << 20;
+
+/// HDF5's description of the last failure: the outermost and innermost messages of the stack.
+std::string hdf5_error() {
+  struct Messages {
+    std::string outer, inner;
+  } messages;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_DOWNWARD,
+      [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
+        auto* m = static_cast<Messages*>(data);
+        const std::string desc = (e && e->desc) ? e->desc : "";
+        if (m->outer.empty()) m->outer = desc;
+        m->inner = desc;
+        return 0;
+      },
+      &messages);
+  H5Eclear2(H5E_DEFAULT);
+  if (messages.outer.empty()) return "unknown HDF5 error";
+  // The file driver's message is a long "time = ..., errno = 27, error message = '...', buf
+  // = ..." line; the OS error text is what a user can act on.
+  const std::string key = "error message = '";
+  if (const auto at = messages.inner.find(key); at != std::string::npos) {
+    const auto begin = at + key.size();
+    messages.inner = messages.inner.substr(begin, messages.inner.find('\'', begin) - begin);
+  }
+  if (messages.inner == messages.outer) return messages.outer;
+  return messages.outer + ": " + messages.inner;
+}
+
+/// An open HDF5 identifier, closed with the matching H5?close in the destructor.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer close, const std::string& what) : id_(id), close_(close) {
+    if (id_ < 0) throw IoError(what + ": " + hdf5_error());
+  }
+  ~Handle() { reset(); }
+  Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, -1)), close_(other.close_) {}
+  Handle& operator=(Handle&& other) noexcept {
+    if (this != &other) {
+      reset();
+      id_ = std::exchange(other.id_, -1);
+      close_ = other.close_;
+    }
+    return *this;
+  }
+  hid_t get() const { return id_; }
+  void reset() noexcept {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = -1;
+  }
+
+ private:
+  hid_t id_ = -1;
+  Closer close_ = nullptr;
+};
+
+void check(herr_t status, const std::string& what) {
+  if (status < 0) throw IoError(what + ": " + hdf5_error());
+}
+
+hid_t native_type(ScalarType type) {
+  switch (type) {
+    case ScalarType::float32: return H5T_NATIVE_FLOAT;
+    case ScalarType::float64: return H5T_NATIVE_DOUBLE;
+    case ScalarType::int32: return H5T_NATIVE_INT32;
+    case ScalarType::int64: return H5T_NATIVE_INT64;
+  }
+  return H5T_NATIVE_DOUBLE;
+}
+
+const char* xdmf_number_type(ScalarType type) {
+  return (type == ScalarType::float32 || type == ScalarType::float64) ? "Float" : "Int";
+}
+
+std::string format_double(double value) {
+  char text[32];
+  const auto result = std::to_chars(text, text + sizeof text, value);
+  return std::string(text, result.ptr);
+}
+
+std::string xml_escape(std::string_view text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+/// 2-component tuples of `size`-byte values as 3-component tuples with an all-zero-bits third
+/// value (0 and 0.0 alike).
+template <std::size_t size>
+std::vector<unsigned char> pad_to_3(const void* data, std::size_t n) {
+  const auto* in = static_cast<const unsigned char*>(data);
+  std::vector<unsigned char> out(3 * size * n);  // zero-initialised
+  for (std::size_t i = 0; i < n; ++i) std::memcpy(&out[3 * size * i], in + 2 * size * i, 2 * size);
+  return out;
+}
+
+/// Writes dataset `name` in `group`: n values (components == 1) or n x 3 (2 is padded to 3).
+void write_dataset(hid_t group, const std::string& name, ScalarType type, int components,
+                   const void* data, std::size_t n, const Hdf5WriterOptions& options,
+                   const std::string& where) {
+  std::vector<unsigned char> padded;
+  if (components == 2) {
+    padded = size_of(type) == 4 ? pad_to_3<4>(data, n) : pad_to_3<8>(data, n);
+    data = padded.data();
+    components = 3;
+  }
+  const int rank = components == 1 ? 1 : 2;
+  const hsize_t dims[2] = {static_cast<hsize_t>(n), static_cast<hsize_t>(components)};
+  const std::string what = "cannot write dataset '" + where + "/" + name + "'";
+  Handle space(H5Screate_simple(rank, dims, nullptr), H5Sclose, what);
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, what);
+  if (n > 0) {  // an empty dataset cannot be chunked with fixed dimensions
+    const std::size_t row_bytes = size_of(type) * static_cast<std::size_t>(components);
+    const hsize_t rows = std::clamp<hsize_t>(chunk_bytes / row_bytes, 1, n);
+    const hsize_t chunk[2] = {rows, static_cast<hsize_t>(components)};
+    check(H5Pset_chunk(dcpl.get(), rank, chunk), what);
+    if (options.compress) {
+      check(H5Pset_shuffle(dcpl.get()), what);
+      check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(options.gzip_level)), what);
+    }
+  }
+  const hid_t h5type = native_type(type);
+  Handle dset(H5Dcreate2(group, name.c_str(), h5type, space.get(), H5P_DEFAULT, dcpl.get(),
+                         H5P_DEFAULT),
+              H5Dclose, what);
+  if (n > 0) check(H5Dwrite(dset.get(), h5type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), what);
+}
+
+struct XmfArray {
+  std::string name;
+  ScalarType type;
+  int components;  // as stored: 1 or 3
+};
+
+struct FrameEntry {
+  std::string group;  // "000003"
+  double time;
+  std::size_t n;
+  ScalarType points_type;
+  ScalarType connectivity_type;
+  std::vector<XmfArray> arrays;
+};
+
+std::string data_item(const FrameEntry& f, const std::string& h5_name, const std::string& dataset,
+                      ScalarType type, int components) {
+  std::string dims = std::to_string(f.n);
+  if (components > 1) dims += " " + std::to_string(components);
+  return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"" + xdmf_number_type(type) +
+         "\" Precision=\"" + std::to_string(size_of(type)) + "\" Format=\"HDF\">" + h5_name +
+         ":/frames/" + f.group + "/" + dataset + "</DataItem>";
+}
+
+std::string xmf_document(const std::vector<FrameEntry>& frames, const std::string& h5_name) {
+  std::string x =
+      "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n"
+      "  <Domain>\n    <Grid Name=\"frames\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const FrameEntry& f : frames) {
+    const std::string ns = std::to_string(f.n);
+    x += "      <Grid Name=\"frame_" + f.group + "\" GridType=\"Uniform\">\n";
+    x += "        <Time Value=\"" + format_double(f.time) + "\"/>\n";
+    x += "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + ns +
+         "\" NodesPerElement=\"1\">\n          " +
+         data_item(f, h5_name, "connectivity", f.connectivity_type, 1) + "\n        </Topology>\n";
+    x += "        <Geometry GeometryType=\"XYZ\">\n          " +
+         data_item(f, h5_name, "position", f.points_type, 3) + "\n        </Geometry>\n";
+    for (const XmfArray& a : f.arrays)
+      x += "        <Attribute Name=\"" + a.name + "\" AttributeType=\"" +
+           (a.components == 1 ? "Scalar" : "Vector") + "\" Center=\"Node\">\n          " +
+           data_item(f, h5_name, a.name, a.type, a.components) + "\n        </Attribute>\n";
+    x += "      </Grid>\n";
+  }
+  x += "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  return x;
+}
+
+}  // namespace
+
+struct Hdf5SeriesWriter::Impl {
+  std::filesystem::path file;
+  std::filesystem::path xmf;
+  Options options;
+  Handle fid;     // declared before frames: destroyed after it
+  Handle frames;  // the /frames group
+  std::vector<FrameEntry> entries;
+
+  void write_xmf() const { write_file_atomic(xmf, xmf_document(entries, xml_escape(file.filename().string()))); }
+};
+
+Hdf5SeriesWriter::Hdf5SeriesWriter(std::filesystem::path file, Options options)
+    : impl_(std::make_unique<Impl>()) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors become IoError, never stderr text
+  Impl& w = *impl_;
+  w.file = std::move(file);
+  w.xmf = std::filesystem::path(w.file).replace_extension(".xmf");
+  w.options = std::move(options);
+  if (w.options.compress && (w.options.gzip_level < 1 || w.options.gzip_level > 9))
+    throw ConfigError("HDF5 gzip level " + std::to_string(w.options.gzip_level) +
+                      " is outside [1, 9]");
+  if (w.file.filename().empty() || w.xmf == w.file)
+    throw ConfigError("HDF5 output path '" + w.file.string() + "' needs a file name like run.h5");
+  const std::filesystem::path dir = w.file.has_parent_path() ? w.file.parent_path() : ".";
+  std::error_code ec;
+  const auto status = std::filesystem::status(dir, ec);
+  if (!std::filesystem::is_directory(status))
+    throw IoError("HDF5 output directory '" + dir.string() + "' " +
+                  (std::filesystem::exists(status) ? "is not a directory" : "does not exist"));
+  if (w.options.compress &&
+      (H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0 || H5Zfilter_avail(H5Z_FILTER_SHUFFLE) <= 0))
+    throw IoError("HDF5 library lacks the gzip or shuffle filter; cannot compress '" +
+                  w.file.string() + "'");
+
+  const std::string what = "cannot create HDF5 file '" + w.file.string() + "'";
+  w.fid = Handle(H5Fcreate(w.file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, what);
+  try {
+    if (!w.options.case_text.empty()) {
+      // A variable-length string lives in the global heap, so the 64 KiB limit of attributes
+      // in the object header does not apply to long case files.
+      Handle type(H5Tcopy(H5T_C_S1), H5Tclose, what);
+      check(H5Tset_size(type.get(), H5T_VARIABLE), what);
+      check(H5Tset_cset(type.get(), H5T_CSET_UTF8), what);
+      Handle space(H5Screate(H5S_SCALAR), H5Sclose, what);
+      Handle attr(H5Acreate2(w.fid.get(), "case", type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                  H5Aclose, what);
+      const char* text = w.options.case_text.c_str();
+      check(H5Awrite(attr.get(), type.get(), &text), what);
+    }
+    w.frames = Handle(H5Gcreate2(w.fid.get(), "frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                      H5Gclose, what);
+    check(H5Fflush(w.fid.get(), H5F_SCOPE_LOCAL), what);
+    w.write_xmf();
+  } catch (...) {
+    w.frames.reset();
+    w.fid.reset();
+    std::filesystem::remove(w.file, ec);
+    throw;
+  }
+}
+
+Hdf5SeriesWriter::~Hdf5SeriesWriter() = default;
+Hdf5SeriesWriter::Hdf5SeriesWriter(Hdf5SeriesWriter&&) noexcept = default;
+Hdf5SeriesWriter& Hdf5SeriesWriter::operator=(Hdf5SeriesWriter&&) noexcept = default;
+
+std::size_t Hdf5SeriesWriter::frame_count() const { return impl_->entries.size(); }
+const std::filesystem::path& Hdf5SeriesWriter::file_path() const { return impl_->file; }
+const std::filesystem::path& Hdf5SeriesWriter::xmf_path() const { return impl_->xmf; }
+
+std::string Hdf5SeriesWriter::write(const FrameData& frame) {
+  frame.validate();
+  for (const ArrayView& a : frame.arrays)
+    if (a.name == "position" || a.name == "connectivity")
+      throw IoError("frame array name '" + a.name + "' is reserved in HDF5 output");
+  Impl& w = *impl_;
+  const std::size_t n = frame.n;
+  char digits[32];
+  std::snprintf(digits, sizeof digits, "%06zu", w.entries.size());
+  FrameEntry entry{digits, frame.time, n, frame.points.type,
+                   n > static_cast<std::size_t>(INT32_MAX) ? ScalarType::int64 : ScalarType::int32,
+                   {}};
+  const std::string where = w.file.string() + ":/frames/" + entry.group;
+  const std::string what = "cannot write frame '" + where + "'";
+  bool created = false;
+  try {
+    {
+      Handle group(H5Gcreate2(w.frames.get(), entry.group.c_str(), H5P_DEFAULT, H5P_DEFAULT,
+                              H5P_DEFAULT),
+                   H5Gclose, what);
+      created = true;
+      Handle space(H5Screate(H5S_SCALAR), H5Sclose, what);
+      Handle attr(H5Acreate2(group.get(), "time", H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT,
+                             H5P_DEFAULT),
+                  H5Aclose, what);
+      check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &frame.time), what);
+      write_dataset(group.get(), "position", frame.points.type, frame.points.components,
+                    frame.points.data, n, w.options, where);
+      for (const ArrayView& a : frame.arrays) {
+        write_dataset(group.get(), a.name, a.type, a.components, a.data, n, w.options, where);
+        entry.arrays.push_back({a.name, a.type, a.components == 1 ? 1 : 3});
+      }
+      const FrameEntry* previous = w.entries.empty() ? nullptr : &w.entries.back();
+      if (previous && previous->n == n && previous->connectivity_type == entry.connectivity_type) {
+        // Same point count as the previous frame: share its connectivity instead of a copy.
+        const std::string target = previous->group + "/connectivity";
+        check(H5Lcreate_hard(w.frames.get(), target.c_str(), group.get(), "connectivity",
+                             H5P_DEFAULT, H5P_DEFAULT),
+              what);
+      } else if (entry.connectivity_type == ScalarType::int32) {
+        std::vector<std::int32_t> ids(n);
+        std::iota(ids.begin(), ids.end(), 0);
+        write_dataset(group.get(), "connectivity", ScalarType::int32, 1, ids.data(), n, w.options, where);
+      } else {
+        std::vector<std::int64_t> ids(n);
+        std::iota(ids.begin(), ids.end(), std::int64_t{0});
+        write_dataset(group.get(), "connectivity", ScalarType::int64, 1, ids.data(), n, w.options, where);
+      }
+    }
+    check(H5Fflush(w.fid.get(), H5F_SCOPE_LOCAL), what);
+    w.entries.push_back(std::move(entry));
+    try {
+      w.write_xmf();
+    } catch (...) {
+      w.entries.pop_back();
+      throw;
+    }
+  } catch (...) {
+    // Best effort: unlink the unfinished group so the file holds finished frames only.
+    if (created) {
+      H5Ldelete(w.frames.get(), digits, H5P_DEFAULT);
+      H5Fflush(w.fid.get(), H5F_SCOPE_LOCAL);
+      H5Eclear2(H5E_DEFAULT);
+    }
+    throw;
+  }
+  return "/frames/" + std::string(digits);
+}
+
+}  // namespace unisph::io
