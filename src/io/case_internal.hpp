@@ -1,6 +1,7 @@
 #pragma once
 /// Private to src/io: what the TOML reader (case_loader.cpp, the only toml11 translation
-/// unit) hands to the checks and resolution (case_model.cpp, no TOML types).
+/// unit) shares with the checks and resolution (case_model.cpp), the text helpers
+/// (case_text.cpp) and the writer (case_writer.cpp), none of which sees a TOML type.
 #include <map>
 #include <string>
 #include <string_view>
@@ -34,7 +35,9 @@ class Diagnostics {
 
   void error(const Where& where, std::string key, std::string message);
   /// Error at where(key).
-  void error(const std::string& key, std::string message) { error(where(key), key, std::move(message)); }
+  void error(const std::string& key, std::string message) {
+    error(where(key), key, std::move(message));
+  }
   /// True when an issue was recorded for `key` or a key inside it ("block[0]" covers
   /// "block[0].min"); checks that depend on a bad value skip themselves.
   bool bad(std::string_view key) const;
@@ -66,6 +69,21 @@ std::string join(const std::vector<std::string_view>& words);
 std::string format_number(double x);
 /// "[0, 1.5]": the first `dim` components.
 std::string format_vec(const Vec3& v, int dim);
+
+/// One segment of a `--set` key: a name, or (empty name) an index into an array of tables.
+struct KeyPart {
+  std::string name;
+  std::size_t index = 0;
+};
+/// "solver.omega", "block.0.min", "block[0].min" -> parts (names [A-Za-z0-9_-]+, the first a
+/// name); false for anything else.
+bool split_key(std::string_view key, std::vector<KeyPart>& parts);
+/// The first n parts as the issues spell keys: "block[0].min".
+std::string key_text(const std::vector<KeyPart>& parts, std::size_t n);
+/// A word that an override takes as a string without quotes ("dfsph", "iisph-ric").
+bool is_bare_word(std::string_view s);
+/// s without leading and trailing blanks.
+std::string trim(std::string_view s);
 
 /// Semantic checks (ranges, geometry, consistency) and resolution of the defaults that depend
 /// on other values. Run on a Case filled by the reader; `given` tells what the file said.

@@ -21,6 +21,7 @@ namespace {
 
 using detail::Diagnostics;
 using detail::Where;
+using detail::KeyPart;
 using Words = std::vector<std::string_view>;
 
 template <std::size_t N>
@@ -53,7 +54,9 @@ std::string describe(const toml::value& v) {
 struct Node {
   const toml::value* v = nullptr;  // null: absent, or not a table (already reported)
   std::string path;
-  std::string key(std::string_view k) const { return path.empty() ? std::string(k) : path + "." + std::string(k); }
+  std::string key(std::string_view k) const {
+    return path.empty() ? std::string(k) : path + "." + std::string(k);
+  }
 };
 
 /// Typed access to a TOML tree; every problem goes to the Diagnostics and reading goes on.
@@ -89,7 +92,10 @@ class Reader {
     if (v.is_floating()) x = v.as_floating();
     else if (v.is_integer()) x = static_cast<double>(v.as_integer());
     else return wrong_type(key, v, "a number"), false;
-    if (!std::isfinite(x)) return d_.error(where_of(v), key, "expected a finite number, got " + describe(v)), false;
+    if (!std::isfinite(x)) {
+      d_.error(where_of(v), key, "expected a finite number, got " + describe(v));
+      return false;
+    }
     out = x;
     return true;
   }
@@ -102,7 +108,10 @@ class Reader {
     if (v == nullptr) return false;
     if (!v->is_integer()) return wrong_type(t.key(k), *v, "an integer"), false;
     const auto x = v->as_integer();
-    if (x < -1000000000 || x > 1000000000) return d_.error(where_of(*v), t.key(k), std::to_string(x) + " is out of range"), false;
+    if (x < -1000000000 || x > 1000000000) {
+      d_.error(where_of(*v), t.key(k), std::to_string(x) + " is out of range");
+      return false;
+    }
     out = static_cast<int>(x);
     return true;
   }
@@ -143,11 +152,10 @@ class Reader {
     const std::string what = dim != 0 ? std::to_string(dim) + " numbers" : "2 or 3 numbers";
     if (!v.is_array()) return wrong_type(key, v, "an array of " + what), false;
     const auto& a = v.as_array();
-    if (!length_ok(a.size()))
-      return d_.error(where_of(v), key, "expected " + what + dim_note() + ", got " + std::to_string(a.size())), false;
+    if (!length_ok(a.size())) return wrong_length(v, key, what, a.size());
     Vec3 r{};
     bool ok = true;
-    for (std::size_t i = 0; i < a.size(); ++i) ok = number_value(a[i], key + "[" + std::to_string(i) + "]", r[i]) && ok;
+    for (std::size_t i = 0; i < a.size(); ++i) ok = number_value(a[i], item(key, i), r[i]) && ok;
     if (ok) out = r;
     return ok;
   }
@@ -160,17 +168,15 @@ class Reader {
     const toml::value* v = find(t, k);
     if (v == nullptr) return false;
     const std::string key = t.key(k);
-    if (!v->is_array() || !length_ok(v->as_array().size()))
-      return d_.error(where_of(*v), key, "expected " + (dim != 0 ? std::to_string(dim) : std::string("2 or 3")) +
-                                             " rows of numbers" + dim_note() + ", got " +
-                                             (v->is_array() ? std::to_string(v->as_array().size()) + " rows" : describe(*v))),
-             false;
+    const std::string what = (dim != 0 ? std::to_string(dim) : std::string("2 or 3")) + " rows of numbers";
+    if (!v->is_array()) return wrong_type(key, *v, "an array of " + what), false;
+    if (!length_ok(v->as_array().size())) return wrong_length(*v, key, what, v->as_array().size());
     Mat3 r{};
     bool ok = true;
     const auto& rows = v->as_array();
     const int saved = dim;
     dim = static_cast<int>(rows.size());  // rows as long as there are rows
-    for (std::size_t i = 0; i < rows.size(); ++i) ok = vec_value(rows[i], key + "[" + std::to_string(i) + "]", r[i]) && ok;
+    for (std::size_t i = 0; i < rows.size(); ++i) ok = vec_value(rows[i], item(key, i), r[i]) && ok;
     dim = saved;
     if (ok) out = r;
     return ok;
@@ -183,12 +189,12 @@ class Reader {
     const std::string what = (dim != 0 ? std::to_string(dim) : std::string("2 or 3")) + " booleans";
     if (!v->is_array()) return wrong_type(key, *v, "an array of " + what), false;
     const auto& a = v->as_array();
-    if (!length_ok(a.size())) return d_.error(where_of(*v), key, "expected " + what + dim_note() + ", got " + std::to_string(a.size())), false;
+    if (!length_ok(a.size())) return wrong_length(*v, key, what, a.size());
     std::array<bool, 3> r{};
     bool ok = true;
     for (std::size_t i = 0; i < a.size(); ++i) {
       if (a[i].is_boolean()) r[i] = a[i].as_boolean();
-      else ok = (wrong_type(key + "[" + std::to_string(i) + "]", a[i], "a boolean"), false);
+      else ok = (wrong_type(item(key, i), a[i], "a boolean"), false);
     }
     if (ok) out = r;
     return ok;
@@ -199,7 +205,7 @@ class Reader {
     if (v == nullptr) return nullptr;
     if (!v->is_array()) return wrong_type(t.key(k), *v, what), nullptr;
     const auto& a = v->as_array();
-    for (std::size_t i = 0; i < a.size(); ++i) d_.given(t.key(k) + "[" + std::to_string(i) + "]", where_of(a[i]));
+    for (std::size_t i = 0; i < a.size(); ++i) d_.given(item(t.key(k), i), where_of(a[i]));
     return &a;
   }
 
@@ -215,10 +221,10 @@ class Reader {
     std::vector<Node> out;
     const toml::value* v = find(t, k);
     if (v == nullptr) return out;
-    if (!v->is_array()) return wrong_type(t.key(k), *v, "an array of tables ([[" + std::string(k) + "]])"), out;
+    if (!v->is_array()) return wrong_type(t.key(k), *v, "an array of tables [[" + std::string(k) + "]]"), out;
     const auto& a = v->as_array();
     for (std::size_t i = 0; i < a.size(); ++i) {
-      Node n{nullptr, t.key(k) + "[" + std::to_string(i) + "]"};
+      Node n{nullptr, item(t.key(k), i)};
       d_.given(n.path, where_of(a[i]));
       if (a[i].is_table()) n.v = &a[i];
       else wrong_type(n.path, a[i], "a table");
@@ -239,8 +245,10 @@ class Reader {
     for (const std::string& k : unknown) {
       std::string msg = why_not(k);
       if (!msg.empty()) msg += "; valid: " + detail::join(allowed);
-      else if (const auto s = detail::closest(k, allowed); !s.empty()) msg = "unknown key (did you mean \"" + std::string(s) + "\"?)";
-      else msg = "unknown key; valid: " + detail::join(allowed);
+      else if (const auto s = detail::closest(k, allowed); !s.empty())
+        msg = "unknown key (did you mean \"" + std::string(s) + "\"?)";
+      else
+        msg = "unknown key; valid: " + detail::join(allowed);
       d_.error(where_of(t.v->as_table().at(k)), t.key(k), msg);
     }
   }
@@ -251,14 +259,24 @@ class Reader {
   Diagnostics& diag() { return d_; }
 
  private:
-  bool length_ok(std::size_t n) const { return dim != 0 ? n == static_cast<std::size_t>(dim) : (n == 2 || n == 3); }
-  std::string dim_note() const { return dim != 0 ? " (dimension = " + std::to_string(dim) + ")" : ""; }
+  static std::string item(const std::string& key, std::size_t i) {
+    return key + "[" + std::to_string(i) + "]";
+  }
+  bool length_ok(std::size_t n) const {
+    return dim != 0 ? n == static_cast<std::size_t>(dim) : (n == 2 || n == 3);
+  }
+  bool wrong_length(const toml::value& v, const std::string& key, const std::string& what, std::size_t n) {
+    const std::string note = dim != 0 ? " (dimension = " + std::to_string(dim) + ")" : "";
+    d_.error(where_of(v), key, "expected " + what + note + ", got " + std::to_string(n));
+    return false;
+  }
   Diagnostics& d_;
 };
 
-/// Keys allowed in `t` given a kind: `common` plus `of_kind`; keys of other kinds (in `all`)
-/// are explained with `kind_text` ("a \"plane\" wall").
-void check_kind_keys(Reader& r, const Node& t, Words allowed, const Words& all, const std::string& kind_text) {
+/// Reports the keys of `t` not in `allowed`; one that is valid for another kind (in `all`) is
+/// explained with `kind_text` ("not used by a \"plane\" wall").
+void check_kind_keys(Reader& r, const Node& t, const Words& allowed, const Words& all,
+                     const std::string& kind_text) {
   r.check_keys(t, allowed, [&](const std::string& k) {
     return contains(all, k) ? "not used by " + kind_text : std::string();
   });
@@ -273,21 +291,29 @@ void read_block(Reader& r, const Node& b, FluidBlock& out) {
   bool shape_ok = true;
   std::string shape;
   if (r.string(b, "shape", shape)) {
-    if (shape == "box") out.shape = BlockShape::box;
-    else if (shape == "circle" || shape == "sphere") out.shape = BlockShape::sphere;
-    else shape_ok = false, r.diag().error(b.key("shape"), "unknown value \"" + shape + "\"; valid: box, circle, sphere");
+    if (shape == "box") {
+      out.shape = BlockShape::box;
+    } else if (shape == "circle" || shape == "sphere") {
+      out.shape = BlockShape::sphere;
+    } else {
+      shape_ok = false;
+      r.diag().error(b.key("shape"), "unknown value \"" + shape + "\"; valid: box, circle, sphere");
+    }
   } else if (r.has(b, "shape")) {
     shape_ok = false;
   }
   const bool field_ok = !r.has(b, "initial_velocity") ||
                         r.choice(b, "initial_velocity", words(velocity_field_names), out.initial_velocity);
-  const Words box{"min", "max"}, sphere{"center", "radius"}, linear{"velocity", "velocity_gradient"}, tgv{"taylor_green"};
+  const Words box{"min", "max"}, sphere{"center", "radius"};
+  const Words linear{"velocity", "velocity_gradient"}, tgv{"taylor_green"};
   Words allowed{"shape", "initial_velocity"};
   if (shape_ok) allowed = allowed + (out.shape == BlockShape::box ? box : sphere);
   else allowed = allowed + box + sphere;
   if (field_ok) allowed = allowed + (out.initial_velocity == VelocityField::linear ? linear : tgv);
   else allowed = allowed + linear + tgv;
-  const std::string shape_text = out.shape == BlockShape::box ? "a box block" : "a " + (r.dim == 3 ? std::string("sphere") : std::string("circle")) + " block";
+  const std::string shape_text = out.shape == BlockShape::box ? "a box block"
+                                 : r.dim == 3                  ? "a sphere block"
+                                                               : "a circle block";
   r.check_keys(b, allowed, [&](const std::string& k) {
     if (contains(box, k) || contains(sphere, k)) return "not used by " + shape_text;
     if (contains(linear, k) || contains(tgv, k))
@@ -315,7 +341,9 @@ void read_block(Reader& r, const Node& b, FluidBlock& out) {
 void read_wall(Reader& r, const Node& w, Wall& out) {
   const bool kind_ok = r.require(w, "kind") && r.choice(w, "kind", words(wall_kind_names), out.kind);
   const Words common{"kind", "velocity", "layers"}, tank{"min", "max", "open_top"}, plane{"point", "normal"};
-  const Words own = out.kind == WallKind::plane ? plane : out.kind == WallKind::tank ? tank : Words{"min", "max"};
+  const Words own = out.kind == WallKind::plane  ? plane
+                    : out.kind == WallKind::tank ? tank
+                                                 : Words{"min", "max"};
   check_kind_keys(r, w, kind_ok ? common + own : common + tank + plane, common + tank + plane,
                   "a \"" + std::string(to_string(out.kind)) + "\" wall");
   r.vec(w, "velocity", out.velocity);
@@ -335,11 +363,14 @@ void read_probe(Reader& r, const Node& p, Probe& out) {
   const bool kind_ok = r.require(p, "kind") && r.choice(p, "kind", words(probe_kind_names), out.kind);
   if (r.require(p, "name")) r.string(p, "name", out.name);
   const Words common{"kind", "name"}, point{"point"}, gauge{"x", "z"}, front{"axis", "floor"};
-  Words own = out.kind == ProbeKind::water_height ? gauge : out.kind == ProbeKind::surge_front ? front : point;
+  Words own = out.kind == ProbeKind::water_height  ? gauge
+              : out.kind == ProbeKind::surge_front ? front
+                                                   : point;
   if (r.dim == 2 && out.kind == ProbeKind::water_height) own = {"x"};
   r.check_keys(p, kind_ok ? common + own : common + point + gauge + front, [&](const std::string& k) {
     if (k == "z" && r.dim == 2 && out.kind == ProbeKind::water_height) return std::string("not used in 2D");
-    if (contains(point + gauge + front, k)) return "not used by a \"" + std::string(to_string(out.kind)) + "\" probe";
+    if (contains(point + gauge + front, k))
+      return "not used by a \"" + std::string(to_string(out.kind)) + "\" probe";
     return std::string();
   });
   if (!kind_ok) return;
@@ -357,7 +388,9 @@ void read_probe(Reader& r, const Node& p, Probe& out) {
       if (r.string(p, "axis", axis)) {
         if (axis == "x") out.axis = 0;
         else if (axis == "z" && r.dim != 2) out.axis = 2;
-        else r.diag().error(p.key("axis"), "unknown value \"" + axis + "\"; valid: " + (r.dim == 2 ? "x" : "x, z"));
+        else
+          r.diag().error(p.key("axis"),
+                         "unknown value \"" + axis + "\"; valid: " + (r.dim == 2 ? "x" : "x, z"));
       }
       r.number(p, "floor", out.floor);
       break;
@@ -368,14 +401,14 @@ void read_probe(Reader& r, const Node& p, Probe& out) {
 void read_case(const toml::value& root, Case& c, Diagnostics& d) {
   Reader r(d);
   const Node top{&root, ""};
-  r.check_keys(top, {"description", "dimension", "scalar", "gravity", "gravity_ramp_time", "fluid", "particles",
-                     "domain", "block", "wall", "solver", "time", "output", "probes", "probe"});
+  r.check_keys(top, {"description", "dimension", "scalar", "gravity", "gravity_ramp_time", "fluid",
+                     "particles", "domain", "block", "wall", "solver", "time", "output", "probes", "probe"});
   r.string(top, "description", c.description);
   if (r.require(top, "dimension") && r.integer(top, "dimension", c.dimension)) {
     if (c.dimension == 2 || c.dimension == 3) r.dim = c.dimension;
     else d.error("dimension", std::to_string(c.dimension) + " is not valid; valid: 2, 3");
   }
-  r.choice(top, "scalar", words(scalar_type_names), c.scalar);
+  r.choice(top, "scalar", words(precision_names), c.scalar);
   r.vec(top, "gravity", c.gravity);
   r.number(top, "gravity_ramp_time", c.gravity_ramp_time);
 
@@ -413,8 +446,8 @@ void read_case(const toml::value& root, Case& c, Diagnostics& d) {
   }
 
   const Node solver = r.table(top, "solver");
-  r.check_keys(solver, {"method", "omega", "tolerance", "divergence_tolerance", "max_iterations", "min_iterations",
-                        "alpha", "warm_start", "boundary_pressure_gamma"});
+  r.check_keys(solver, {"method", "omega", "tolerance", "divergence_tolerance", "max_iterations",
+                        "min_iterations", "alpha", "warm_start", "boundary_pressure_gamma"});
   r.choice(solver, "method", words(method_names), c.solver.method);
   r.number(solver, "omega", c.solver.omega);
   r.number(solver, "tolerance", c.solver.tolerance);
@@ -440,8 +473,8 @@ void read_case(const toml::value& root, Case& c, Diagnostics& d) {
     c.output.formats.clear();
     for (std::size_t i = 0; i < a->size(); ++i) {
       OutputFormat f{};
-      if (r.choice_value((*a)[i], output.key("formats") + "[" + std::to_string(i) + "]", words(output_format_names), f))
-        c.output.formats.push_back(f);
+      const std::string key = output.key("formats") + "[" + std::to_string(i) + "]";
+      if (r.choice_value((*a)[i], key, words(output_format_names), f)) c.output.formats.push_back(f);
     }
   }
   if (const toml::array* a = r.array(output, "fields", "an array of strings")) {
@@ -464,53 +497,6 @@ void read_case(const toml::value& root, Case& c, Diagnostics& d) {
 
 // ---- Overrides --------------------------------------------------------------------------
 
-struct KeyPart {
-  std::string name;  // empty for an index
-  std::size_t index = 0;
-};
-
-bool is_name_char(char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-'; }
-bool is_digits(std::string_view s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
-}
-
-/// "a.b", "block.0.min", "block[0].min" -> parts; false on anything else.
-bool split_key(std::string_view key, std::vector<KeyPart>& parts) {
-  std::size_t i = 0;
-  while (i < key.size()) {
-    std::string_view seg;
-    bool bracket = false;
-    if (key[i] == '[') {
-      const std::size_t j = key.find(']', i);
-      if (j == std::string_view::npos) return false;
-      seg = key.substr(i + 1, j - i - 1);
-      bracket = true;
-      i = j + 1;
-    } else {
-      std::size_t j = i;
-      while (j < key.size() && is_name_char(key[j])) ++j;
-      seg = key.substr(i, j - i);
-      i = j;
-    }
-    if (seg.empty() || (bracket && !is_digits(seg))) return false;
-    if (is_digits(seg) && seg.size() < 7) parts.push_back(KeyPart{"", std::stoul(std::string(seg))});
-    else if (is_digits(seg) || bracket) return false;
-    else parts.push_back(KeyPart{std::string(seg), 0});
-    if (i < key.size()) {
-      if (key[i] == '.' && i + 1 < key.size()) ++i;
-      else if (key[i] != '[') return false;
-    }
-  }
-  return !parts.empty() && !parts.front().name.empty();
-}
-
-std::string display(const std::vector<KeyPart>& parts, std::size_t n) {
-  std::string s;
-  for (std::size_t i = 0; i < n && i < parts.size(); ++i)
-    s += parts[i].name.empty() ? "[" + std::to_string(parts[i].index) + "]" : (i ? "." : "") + parts[i].name;
-  return s;
-}
-
 /// A TOML value parsed from override text, located at set_origin; nullopt if it is not one.
 std::optional<toml::value> parse_set_value(const std::string& text) {
   std::istringstream in("v = " + text);
@@ -522,38 +508,27 @@ std::optional<toml::value> parse_set_value(const std::string& text) {
   return std::nullopt;
 }
 
-bool is_bare_word(std::string_view s) {
-  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
-  if (s == "true" || s == "false" || s == "inf" || s == "nan") return false;
-  return std::all_of(s.begin(), s.end(), [](char ch) { return is_name_char(ch) || ch == '.'; });
-}
-
-std::string trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t");
-  if (b == std::string_view::npos) return {};
-  return std::string(s.substr(b, s.find_last_not_of(" \t") - b + 1));
-}
-
 void apply_override(toml::value& root, const std::string& text, Diagnostics& d) {
   const Where set{std::string(detail::set_origin), 0, 0};
   const std::size_t eq = text.find('=');
-  if (eq == std::string::npos) return d.error(set, trim(text), "expected key=value, e.g. --set solver.omega=0.3");
-  const std::string key = trim(std::string_view(text).substr(0, eq));
-  const std::string value_text = trim(std::string_view(text).substr(eq + 1));
+  if (eq == std::string::npos)
+    return d.error(set, detail::trim(text), "expected key=value, e.g. solver.omega=0.3");
+  const std::string key = detail::trim(std::string_view(text).substr(0, eq));
+  const std::string value_text = detail::trim(std::string_view(text).substr(eq + 1));
   std::vector<KeyPart> parts;
-  if (!split_key(key, parts))
-    return d.error(set, key, "not a key; expected dotted names with optional indices, e.g. solver.omega or block[0].min");
-  const std::string shown = display(parts, parts.size());
-  std::optional<toml::value> value =
-      is_bare_word(value_text) ? parse_set_value("\"" + value_text + "\"") : parse_set_value(value_text);
+  if (!detail::split_key(key, parts))
+    return d.error(set, key, "not a key; expected names and indices, e.g. solver.omega, block[0].min");
+  const std::string shown = detail::key_text(parts, parts.size());
+  const bool bare = detail::is_bare_word(value_text);
+  const std::optional<toml::value> value = parse_set_value(bare ? "\"" + value_text + "\"" : value_text);
   if (!value)
-    return d.error(set, shown, "cannot read \"" + value_text +
-                                   "\" as a TOML value (a number, true/false, an [array], a \"string\" or a bare word)");
+    return d.error(set, shown, "cannot read \"" + value_text + "\" as a TOML value (a number, "
+                                   "true/false, an [array], a \"string\" or a bare word)");
   toml::value* node = &root;
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const KeyPart& part = parts[i];
     const bool last = i + 1 == parts.size();
-    const std::string here = display(parts, i);  // the container's key
+    const std::string here = detail::key_text(parts, i);  // the container's key
     if (!part.name.empty()) {
       if (!node->is_table()) {
         const std::string hint = node->is_array() ? "; give an index, e.g. " + here + "[0]." + part.name : "";
@@ -563,7 +538,9 @@ void apply_override(toml::value& root, const std::string& text, Diagnostics& d) 
       const bool next_is_index = !last && parts[i + 1].name.empty();
       if (last) return void(tab[part.name] = *value);
       if (tab.count(part.name) == 0) {
-        if (next_is_index) return d.error(set, shown, "the case has no " + display(parts, i + 1) + " entries; an override cannot add one");
+        if (next_is_index)
+          return d.error(set, shown, "the case has no " + detail::key_text(parts, i + 1) +
+                                         " entries; an override cannot add one");
         tab[part.name] = *parse_set_value("{}");
       }
       node = &tab[part.name];
@@ -571,8 +548,9 @@ void apply_override(toml::value& root, const std::string& text, Diagnostics& d) 
       if (!node->is_array()) return d.error(set, shown, here + " is not an array");
       auto& arr = node->as_array();
       if (part.index >= arr.size())
-        return d.error(set, shown, "index " + std::to_string(part.index) + " is past the end (" + here + " has " +
-                                       std::to_string(arr.size()) + " entries); an override cannot add an entry");
+        return d.error(set, shown, "index " + std::to_string(part.index) + " is past the end (" + here +
+                                       " has " + std::to_string(arr.size()) +
+                                       " entries); an override cannot add an entry");
       if (last) return void(arr[part.index] = *value);
       node = &arr[part.index];
     }
@@ -581,7 +559,8 @@ void apply_override(toml::value& root, const std::string& text, Diagnostics& d) 
 
 }  // namespace
 
-Case load_case_from_string(std::string_view text, std::string_view display_name, const std::vector<std::string>& overrides) {
+Case load_case_from_string(std::string_view text, std::string_view display_name,
+                           const std::vector<std::string>& overrides) {
   Diagnostics d{std::string(display_name)};
   toml::value root;
   try {
@@ -590,7 +569,8 @@ Case load_case_from_string(std::string_view text, std::string_view display_name,
   } catch (const toml::exception& e) {
     std::string msg = e.what();
     if (msg.rfind("[error] ", 0) == 0) msg.erase(0, 8);
-    d.error(Where{std::string(display_name), static_cast<int>(e.location().line()), 0}, "", "syntax error: " + msg);
+    const int line = static_cast<int>(e.location().line());
+    d.error(Where{std::string(display_name), line, 0}, "", "syntax error: " + msg);
     d.raise();
   } catch (const std::exception& e) {  // toml11 reports a few problems as std::runtime_error
     d.error(Where{std::string(display_name), 0, 0}, "", std::string("cannot parse: ") + e.what());

@@ -144,7 +144,8 @@ std::string to_toml(const Case& c) {
       w.vec("velocity", b.velocity);
       w.mat("velocity_gradient", b.velocity_gradient);
     } else {
-      w.raw("taylor_green", "{ amplitude = " + num(b.taylor_green.amplitude) + ", length = " + num(b.taylor_green.length) + " }");
+      w.raw("taylor_green", "{ amplitude = " + num(b.taylor_green.amplitude) +
+                                ", length = " + num(b.taylor_green.length) + " }");
     }
   }
   for (const Wall& x : c.walls) {

@@ -188,7 +188,8 @@ std::string data_item(const FrameEntry& f, const std::string& h5_name, const std
 std::string xmf_document(const std::vector<FrameEntry>& frames, const std::string& h5_name) {
   std::string x =
       "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n"
-      "  <Domain>\n    <Grid Name=\"frames\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+      "  <Domain>\n"
+      "    <Grid Name=\"frames\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const FrameEntry& f : frames) {
     const std::string ns = std::to_string(f.n);
     x += "      <Grid Name=\"frame_" + f.group + "\" GridType=\"Uniform\">\n";
@@ -218,7 +219,9 @@ struct Hdf5SeriesWriter::Impl {
   Handle frames;  // the /frames group
   std::vector<FrameEntry> entries;
 
-  void write_xmf() const { write_file_atomic(xmf, xmf_document(entries, xml_escape(file.filename().string()))); }
+  void write_xmf() const {
+    write_file_atomic(xmf, xmf_document(entries, xml_escape(file.filename().string())));
+  }
 };
 
 Hdf5SeriesWriter::Hdf5SeriesWriter(std::filesystem::path file, Options options)
@@ -245,7 +248,8 @@ Hdf5SeriesWriter::Hdf5SeriesWriter(std::filesystem::path file, Options options)
                   w.file.string() + "'");
 
   const std::string what = "cannot create HDF5 file '" + w.file.string() + "'";
-  w.fid = Handle(H5Fcreate(w.file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, what);
+  w.fid = Handle(H5Fcreate(w.file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                 what);
   try {
     if (!w.options.case_text.empty()) {
       // A variable-length string lives in the global heap, so the 64 KiB limit of attributes
@@ -254,15 +258,19 @@ Hdf5SeriesWriter::Hdf5SeriesWriter(std::filesystem::path file, Options options)
       check(H5Tset_size(type.get(), H5T_VARIABLE), what);
       check(H5Tset_cset(type.get(), H5T_CSET_UTF8), what);
       Handle space(H5Screate(H5S_SCALAR), H5Sclose, what);
-      Handle attr(H5Acreate2(w.fid.get(), "case", type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                  H5Aclose, what);
+      Handle attr(
+          H5Acreate2(w.fid.get(), "case", type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+          H5Aclose, what);
       const char* text = w.options.case_text.c_str();
       check(H5Awrite(attr.get(), type.get(), &text), what);
     }
     w.frames = Handle(H5Gcreate2(w.fid.get(), "frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                       H5Gclose, what);
     check(H5Fflush(w.fid.get(), H5F_SCOPE_LOCAL), what);
-    w.write_xmf();
+    // The .xmf comes with the first frame: ParaView 5.11's XDMFReader crashes on a temporal
+    // collection without grids. A sidecar of an older run would point into the truncated file.
+    std::filesystem::remove(w.xmf, ec);
+    if (ec) throw IoError("cannot remove the old '" + w.xmf.string() + "': " + ec.message());
   } catch (...) {
     w.frames.reset();
     w.fid.reset();
@@ -321,11 +329,13 @@ std::string Hdf5SeriesWriter::write(const FrameData& frame) {
       } else if (entry.connectivity_type == ScalarType::int32) {
         std::vector<std::int32_t> ids(n);
         std::iota(ids.begin(), ids.end(), 0);
-        write_dataset(group.get(), "connectivity", ScalarType::int32, 1, ids.data(), n, w.options, where);
+        write_dataset(group.get(), "connectivity", ScalarType::int32, 1, ids.data(), n,
+                      w.options, where);
       } else {
         std::vector<std::int64_t> ids(n);
         std::iota(ids.begin(), ids.end(), std::int64_t{0});
-        write_dataset(group.get(), "connectivity", ScalarType::int64, 1, ids.data(), n, w.options, where);
+        write_dataset(group.get(), "connectivity", ScalarType::int64, 1, ids.data(), n,
+                      w.options, where);
       }
     }
     check(H5Fflush(w.fid.get(), H5F_SCOPE_LOCAL), what);

@@ -69,7 +69,7 @@ template <std::size_t size>
 Blob pad_to_3(const void* data, std::size_t n) {
   Blob blob;
   blob.bytes = 3 * size * n;
-  blob.owned.assign(blob.bytes, 1);
+  blob.owned.resize(blob.bytes);  // zero-initialised
   const auto* in = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < n; ++i)
     std::memcpy(&blob.owned[3 * size * i], in + 2 * size * i, 2 * size);
@@ -167,9 +167,9 @@ void write_vtp(const std::filesystem::path& path, const FrameData& frame,
     offset += a.stored_size(options.compress);
   }
 
-  const char* byte_order = std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian";
-  std::string xml = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"";
-  xml += byte_order;
+  std::string xml =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"";
+  xml += std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian";
   xml += "\" header_type=\"UInt64\"";
   if (options.compress) xml += " compressor=\"vtkZLibDataCompressor\"";
   xml += ">\n  <PolyData>\n    <FieldData>\n      <DataArray type=\"Float64\" Name=\"TimeValue\" "

@@ -5,7 +5,7 @@
 add_executable(unisph_write_sample_frames write_sample_frames.cpp)
 target_link_libraries(unisph_write_sample_frames PRIVATE unisph_io)
 
-find_program(PVPYTHON pvpython DOC "ParaView's pvpython, for the io test (Debian: python3-paraview)")
+find_program(PVPYTHON pvpython DOC "ParaView's pvpython for the io test (python3-paraview)")
 
 add_test(NAME io.paraview_reads_frames
          COMMAND ${CMAKE_COMMAND}

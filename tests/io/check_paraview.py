@@ -113,7 +113,8 @@ def main(argv):
                 fail("t=%r: positions from %s differ from %s" % (t, name, base_name))
             for a in names:
                 x, y = base_arrays[a], arrays[a]
-                if x.shape != y.shape or not np.array_equal(x.astype(np.float64), y.astype(np.float64)):
+                if x.shape != y.shape or not np.array_equal(x.astype(np.float64),
+                                                            y.astype(np.float64)):
                     fail("t=%r: array '%s' from %s differs from %s (shapes %s, %s)"
                          % (t, a, name, base_name, x.shape, y.shape))
         for a in names:

@@ -66,7 +66,8 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(dir);
     write_series<double>(dir, "sample3d", 3, false);
     write_series<float>(dir, "sample2d", 2, true);
-    std::printf("wrote sample3d and sample2d series (%zu points, 3 frames) in %s\n", n, dir.c_str());
+    std::printf("wrote sample3d and sample2d series (%zu points, 3 frames) in %s\n", n,
+                dir.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "write_sample_frames: %s\n", e.what());
     return 3;

@@ -94,20 +94,24 @@ TEST_CASE("wrong type") {
   CHECK_MSG(issues.size() == 1, dump(issues));
   CHECK_MSG(has_issue(issues, "fluid.rest_density", "expected a number, got string \"abc\""), dump(issues));
   CHECK(!issues.empty() && issues[0].line == 17);
-  CHECK(has_issue(issues_of(base + "[solver]\nmax_iterations = 10.5\n"), "solver.max_iterations", "expected an integer"));
+  CHECK(has_issue(issues_of(base + "[solver]\nmax_iterations = 10.5\n"), "solver.max_iterations",
+                  "expected an integer"));
   CHECK(has_issue(issues_of(base + "[output]\ncompress = 1\n"), "output.compress", "expected a boolean"));
 }
 
 TEST_CASE("unknown key with suggestion") {
   const auto issues = issues_of(base + "[output]\nevry = 0.1\n");
   CHECK_MSG(issues.size() == 1, dump(issues));
-  CHECK_MSG(error_text(base + "[output]\nevry = 0.1\n") == "t.toml:17: output.evry: unknown key (did you mean \"every\"?)", dump(issues));
+  CHECK_MSG(error_text(base + "[output]\nevry = 0.1\n") ==
+                "t.toml:17: output.evry: unknown key (did you mean \"every\"?)",
+            dump(issues));
   CHECK(has_issue(issues_of(base + "[solver]\nomgea = 0.5\n"), "solver.omgea", "did you mean \"omega\""));
   CHECK(has_issue(issues_of(base + "[solver]\nzzzzzz = 0.5\n"), "solver.zzzzzz", "unknown key; valid: method, omega"));
   CHECK(has_issue(issues_of("solvr = 1\n" + base), "solvr", "did you mean \"solver\""));
   CHECK(has_issue(issues_of(base + "[time.x]\n"), "time.x", "unknown key"));
   // A key of another kind is named as such.
-  CHECK(has_issue(issues_of(base + "[[wall]]\nkind = \"plane\"\npoint = [0.0, 0.0]\nnormal = [0.0, 1.0]\nopen_top = true\n"),
+  CHECK(has_issue(issues_of(base + "[[wall]]\nkind = \"plane\"\npoint = [0.0, 0.0]\n"
+                                   "normal = [0.0, 1.0]\nopen_top = true\n"),
                   "wall[1].open_top", "not used by a \"plane\" wall"));
 }
 
@@ -251,7 +255,8 @@ TEST_CASE("override of an unknown or bad key") {
 
 TEST_CASE("method-specific keys") {
   CHECK(has_issue(issues_of(base + "[solver]\nalpha = 0.1\n"), "solver.alpha", "iisph-ric only"));
-  CHECK(has_issue(issues_of(base + "[solver]\ndivergence_tolerance = 1e-4\n"), "solver.divergence_tolerance", "dfsph only"));
+  CHECK(has_issue(issues_of(base + "[solver]\ndivergence_tolerance = 1e-4\n"), "solver.divergence_tolerance",
+                  "dfsph only"));
   const std::string ric = base + "[solver]\nmethod = \"iisph-ric\"\nalpha = 0.1\n";
   CHECK(load_case_from_string(ric, "t.toml").solver.alpha == 0.1);
   // A study switches the method from the command line: the alpha is ignored, not an error.
@@ -271,7 +276,7 @@ TEST_CASE("defaults are resolved") {
   CHECK(c.solver.divergence_tolerance == c.solver.tolerance);
   CHECK_NEAR(c.output.every, 1.0 / 50, 1e-15);
   CHECK(c.gravity[0] == 0.0 && c.gravity[1] == -9.81 && c.gravity[2] == 0.0);
-  CHECK(c.scalar == ScalarType::f64 && c.solver.method == Method::iisph && c.solver.omega == 0.5);
+  CHECK(c.scalar == Precision::float64 && c.solver.method == Method::iisph && c.solver.omega == 0.5);
   CHECK(c.output.formats == std::vector<OutputFormat>{OutputFormat::vtk});
   const Case w = load_case_from_string(base, "t.toml", {"particles.kernel=wendland_c2"});
   CHECK(w.particles.h_over_dx == 1.5);

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "../support/check.hpp"
+#include "check.hpp"
 #include "unisph/io/hdf5_writer.hpp"
 
 // HDF5 1.10.8 leaks a chunk buffer inside H5Dwrite when a write fails (the file-size-limit
@@ -23,7 +23,9 @@
 // leaks allocated inside libhdf5 are suppressed here; instead, every test checks that no HDF5
 // object is left open once its writer is gone (open_objects() == 0), which is what our code
 // is responsible for. Without a sanitizer this function is never called.
-extern "C" const char* __lsan_default_suppressions() { return "leak:libhdf5_serial.so\nleak:libhdf5.so\n"; }
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libhdf5_serial.so\nleak:libhdf5.so\n";
+}
 
 namespace fs = std::filesystem;
 using namespace unisph;
@@ -60,7 +62,8 @@ std::vector<double> wiggle(std::size_t count, int frame) {
 template <class T>
 std::vector<T> padded(const std::vector<T>& xy) {
   std::vector<T> out;
-  for (std::size_t i = 0; i + 1 < xy.size(); i += 2) out.insert(out.end(), {xy[i], xy[i + 1], T(0)});
+  for (std::size_t i = 0; i + 1 < xy.size(); i += 2)
+    out.insert(out.end(), {xy[i], xy[i + 1], T(0)});
   return out;
 }
 
@@ -85,7 +88,8 @@ Read<T> read_dataset(hid_t file, const std::string& path, hid_t expected_type) {
   r.type_ok = H5Tequal(type, expected_type) > 0;
   r.filters = H5Pget_nfilters(dcpl);
   r.values.resize(H5Sget_simple_extent_npoints(space));
-  if (!r.values.empty()) CHECK(H5Dread(d, expected_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, r.values.data()) >= 0);
+  if (!r.values.empty())
+    CHECK(H5Dread(d, expected_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, r.values.data()) >= 0);
   H5Pclose(dcpl), H5Tclose(type), H5Sclose(space), H5Dclose(d);
   return r;
 }
@@ -112,8 +116,12 @@ struct Frame3d {
   std::vector<float> rho;
   std::vector<std::int64_t> id;
   FrameData data;
-  Frame3d(std::size_t n, int f, double time) : x(wiggle(3 * n, f)), v(wiggle(3 * n, f + 7)), p(wiggle(n, f + 3)), rho(n), id(n) {
-    for (std::size_t i = 0; i < n; ++i) rho[i] = float(p[i] * 0.5), id[i] = (std::int64_t{1} << 35) - std::int64_t(i * (f + 2));
+  Frame3d(std::size_t n, int f, double time)
+      : x(wiggle(3 * n, f)), v(wiggle(3 * n, f + 7)), p(wiggle(n, f + 3)), rho(n), id(n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      rho[i] = float(p[i] * 0.5);
+      id[i] = (std::int64_t{1} << 35) - std::int64_t(i * (f + 2));
+    }
     data.time = time;
     data.set_points(std::span<const double>(x), 3);
     data.add_vector("velocity", std::span<const double>(v), 3);
@@ -129,6 +137,7 @@ void check_3d_series(bool compress) {
   const fs::path file = dir.path / "run.h5";
   const std::size_t n = compress ? 50000 : 9;  // compressed: several chunks
   const std::vector<double> times{0.0, 1.0 / 3.0, 0.1 + 0.2};
+  std::ofstream(dir.path / "run.xmf") << "an older run";
   std::string case_text = "[solver]\nmethod = \"dfsph\"\n";
   while (case_text.size() < 100000) case_text += "# padding past the 64 KiB attribute limit\n";
   std::vector<Frame3d> frames;
@@ -136,7 +145,7 @@ void check_3d_series(bool compress) {
   {
     Hdf5SeriesWriter writer(file, {.compress = compress, .gzip_level = 5, .case_text = case_text});
     CHECK(writer.xmf_path() == dir.path / "run.xmf");
-    CHECK(fs::exists(writer.xmf_path()));
+    CHECK(!fs::exists(writer.xmf_path()));  // stale one removed; written with the first frame
     for (int f = 0; f < 3; ++f) {
       frames.emplace_back(n, f, times[f]);
       CHECK(writer.write(frames.back().data) == "/frames/00000" + std::to_string(f));
@@ -194,12 +203,15 @@ void check_3d_series(bool compress) {
     ++grids;
   }
   CHECK(grids == 3);
-  CHECK(xmf.find("TopologyType=\"Polyvertex\" NumberOfElements=\"" + std::to_string(n)) != std::string::npos);
+  CHECK(xmf.find("TopologyType=\"Polyvertex\" NumberOfElements=\"" + std::to_string(n)) !=
+        std::string::npos);
 }
 
 }  // namespace
 
-TEST_CASE("hdf5: 3D frames, time attributes, case text and xmf round-trip") { check_3d_series(false); }
+TEST_CASE("hdf5: 3D frames, time attributes, case text and xmf round-trip") {
+  check_3d_series(false);
+}
 
 TEST_CASE("hdf5: compressed frames read back identically") { check_3d_series(true); }
 
@@ -234,7 +246,8 @@ TEST_CASE("hdf5: an unwritable or missing path throws IoError") {
   CHECK_THROWS(Hdf5SeriesWriter(file / "run.h5"), IoError);
   CHECK_THROWS(Hdf5SeriesWriter(dir.path / "missing" / "run.h5"), IoError);
   CHECK_THROWS(Hdf5SeriesWriter("/proc/unisph_run.h5"), IoError);
-  CHECK_THROWS(Hdf5SeriesWriter(dir.path / "bad.h5", {.compress = true, .gzip_level = 12, .case_text = {}}), ConfigError);
+  const Hdf5WriterOptions bad_level{.compress = true, .gzip_level = 12, .case_text = {}};
+  CHECK_THROWS(Hdf5SeriesWriter(dir.path / "bad.h5", bad_level), ConfigError);
   try {
     Hdf5SeriesWriter writer("/proc/unisph_run.h5");
   } catch (const IoError& e) {
@@ -259,6 +272,27 @@ TEST_CASE("hdf5: reserved or invalid array names throw IoError") {
   CHECK(open_objects() == 2);  // the file and /frames, held by the writer
 }
 
+TEST_CASE("hdf5: a failed .xmf update rolls the frame back") {
+  TempDir dir("xmf");
+  {
+    Hdf5SeriesWriter writer(dir.path / "run.h5");
+    // A directory in place of the .xmf: the frame is written, the rename of the .xmf fails.
+    fs::remove(writer.xmf_path());
+    fs::create_directories(writer.xmf_path() / "blocker");
+    CHECK_THROWS(writer.write(Frame3d(10, 0, 0.0).data), IoError);
+    CHECK(writer.frame_count() == 0);
+    fs::remove_all(writer.xmf_path());
+    CHECK(writer.write(Frame3d(10, 1, 4.0).data) == "/frames/000000");
+  }
+  const hid_t h5 = H5Fopen((dir.path / "run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  CHECK(h5 >= 0);
+  if (h5 < 0) return;
+  CHECK(frame_groups(h5) == 1);
+  CHECK(read_time(h5, "/frames/000000") == 4.0);
+  H5Fclose(h5);
+  CHECK(read_all(dir.path / "run.xmf").find("<Time Value=\"4\"/>") != std::string::npos);
+}
+
 TEST_CASE("hdf5: a killed run keeps every flushed frame") {
   TempDir dir("killed");
   const fs::path file = dir.path / "run.h5";
@@ -277,7 +311,8 @@ TEST_CASE("hdf5: a killed run keeps every flushed frame") {
   if (h5 < 0) return;
   CHECK(frame_groups(h5) == 2);
   CHECK(read_time(h5, "/frames/000001") == 0.5);
-  CHECK(read_dataset<double>(h5, "/frames/000001/position", H5T_NATIVE_DOUBLE).values == Frame3d(100, 1, 0.5).x);
+  CHECK(read_dataset<double>(h5, "/frames/000001/position", H5T_NATIVE_DOUBLE).values ==
+        Frame3d(100, 1, 0.5).x);
   H5Fclose(h5);
 }
 
@@ -316,7 +351,8 @@ TEST_CASE("hdf5: a failed write (file size limit) unlinks the partial frame") {
   if (h5 < 0) return;
   CHECK(frame_groups(h5) == 2);
   CHECK(read_time(h5, "/frames/000001") == 2.0);
-  CHECK(read_dataset<double>(h5, "/frames/000000/position", H5T_NATIVE_DOUBLE).values == Frame3d(10, 0, 0.0).x);
+  CHECK(read_dataset<double>(h5, "/frames/000000/position", H5T_NATIVE_DOUBLE).values ==
+        Frame3d(10, 0, 0.0).x);
   H5Fclose(h5);
   CHECK(!xmf_before.empty());
 }

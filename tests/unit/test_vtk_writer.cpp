@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "../support/check.hpp"
+#include "check.hpp"
 #include "unisph/io/atomic_file.hpp"
 #include "unisph/io/vtk_writer.hpp"
 
@@ -28,7 +28,8 @@ namespace {
 struct TempDir {
   fs::path path;
   explicit TempDir(const std::string& tag) {
-    path = fs::temp_directory_path() / ("unisph_test_vtk_" + tag + "_" + std::to_string(::getpid()));
+    path = fs::temp_directory_path() /
+           ("unisph_test_vtk_" + tag + "_" + std::to_string(::getpid()));
     fs::remove_all(path);
     fs::create_directories(path);
   }
@@ -97,7 +98,8 @@ std::map<std::string, Array> read_vtp(const fs::path& p, std::string* header_out
         const int rc = uncompress(reinterpret_cast<Bytef*>(block.data()), &size,
                                   reinterpret_cast<const Bytef*>(text.data() + data), csize);
         CHECK(rc == Z_OK);
-        CHECK_MSG(size == expected, "block " << b << " inflates to " << size << " bytes, header says " << expected);
+        CHECK_MSG(size == expected, "block " << b << " inflates to " << size
+                                             << " bytes, header says " << expected);
         a.bytes += block.substr(0, size);
         data += csize;
       }
@@ -130,7 +132,8 @@ std::vector<double> wiggle(std::size_t count, int frame) {
 template <class T>
 std::vector<T> padded(const std::vector<T>& xy) {
   std::vector<T> out;
-  for (std::size_t i = 0; i + 1 < xy.size(); i += 2) out.insert(out.end(), {xy[i], xy[i + 1], T(0)});
+  for (std::size_t i = 0; i + 1 < xy.size(); i += 2)
+    out.insert(out.end(), {xy[i], xy[i + 1], T(0)});
   return out;
 }
 
@@ -144,7 +147,8 @@ Pvd read_pvd(const fs::path& p) {
   CHECK(text.find("<VTKFile type=\"Collection\"") != std::string::npos);
   CHECK(text.find("</VTKFile>") != std::string::npos);
   Pvd pvd;
-  for (auto at = text.find("<DataSet"); at != std::string::npos; at = text.find("<DataSet", at + 1)) {
+  for (auto at = text.find("<DataSet"); at != std::string::npos;
+       at = text.find("<DataSet", at + 1)) {
     const std::string tag = text.substr(at, text.find('>', at) - at);
     pvd.times.push_back(std::stod(attribute(tag, "timestep")));
     pvd.files.push_back(attribute(tag, "file"));
@@ -202,7 +206,8 @@ void check_3d_series(bool compress) {
     CHECK(arrays["id"].type == "Int64" && arrays["id"].bytes == bytes_of(id));
     CHECK(arrays["flag"].type == "Int32" && arrays["flag"].bytes == bytes_of(flag));
     std::vector<std::int32_t> connectivity(n), offsets(n);
-    for (std::size_t i = 0; i < n; ++i) connectivity[i] = std::int32_t(i), offsets[i] = std::int32_t(i + 1);
+    for (std::size_t i = 0; i < n; ++i)
+      connectivity[i] = std::int32_t(i), offsets[i] = std::int32_t(i + 1);
     CHECK(arrays["connectivity"].type == "Int32");
     CHECK(arrays["connectivity"].bytes == bytes_of(connectivity));
     CHECK(arrays["offsets"].bytes == bytes_of(offsets));
@@ -278,7 +283,7 @@ TEST_CASE("vtk: an unwritable or missing directory throws IoError at constructio
   CHECK_THROWS(VtkSeriesWriter(file / "sub", "run"), IoError);   // below a regular file
   CHECK_THROWS(VtkSeriesWriter(file, "run"), IoError);           // a file, not a directory
   CHECK_THROWS(VtkSeriesWriter(dir.path / "missing", "run"), IoError);
-  CHECK_THROWS(VtkSeriesWriter("/proc", "run"), IoError);        // exists, not writable even by root
+  CHECK_THROWS(VtkSeriesWriter("/proc", "run"), IoError);        // not writable even by root
   CHECK_THROWS(VtkSeriesWriter(dir.path, "a/b"), ConfigError);
   try {
     VtkSeriesWriter writer(dir.path / "missing", "run");
@@ -331,6 +336,24 @@ TEST_CASE("vtk: a failed write (file size limit) keeps earlier frames and the pv
   // The writer is still usable and reuses the index.
   CHECK(writer.write(big) == writer.frame_path(1));
   CHECK(read_pvd(writer.pvd_path()).times.size() == 2);
+}
+
+TEST_CASE("vtk: a failed .pvd update rolls the frame back") {
+  TempDir dir("pvd");
+  VtkSeriesWriter writer(dir.path, "run");
+  const auto x = wiggle(3 * 10, 0);
+  FrameData frame;
+  frame.set_points(std::span<const double>(x), 3);
+  // A directory in place of the .pvd: the frame itself is written, the rename of the .pvd fails.
+  fs::remove(writer.pvd_path());
+  fs::create_directories(writer.pvd_path() / "blocker");
+  CHECK_THROWS(writer.write(frame), IoError);
+  CHECK(writer.frame_count() == 0);
+  CHECK(!fs::exists(writer.frame_path(0)));
+  CHECK(!has_temp_files(dir.path));
+  fs::remove_all(writer.pvd_path());
+  CHECK(writer.write(frame) == writer.frame_path(0));
+  CHECK(read_pvd(writer.pvd_path()).files.size() == 1);
 }
 
 TEST_CASE("vtk: invalid frames throw IoError and write nothing") {

@@ -26,8 +26,8 @@ using Mat3 = std::array<Vec3, 3>;
 // ---- file's error messages list the valid values, and a to_string.
 
 /// Floating-point type of the simulation state. Case file: "float" | "double".
-enum class ScalarType { f32, f64 };
-inline constexpr std::array<std::string_view, 2> scalar_type_names{"float", "double"};
+enum class Precision { float32, float64 };
+inline constexpr std::array<std::string_view, 2> precision_names{"float", "double"};
 
 /// Viscosity model. laplacian: Morris, Fox & Zhu 1997, eq. 8 (value = kinematic nu, m^2/s);
 /// xsph: XSPH velocity smoothing, Monaghan 1989 (value = dimensionless factor epsilon).
@@ -84,16 +84,19 @@ inline constexpr std::array<std::string_view, 2> output_format_names{"vtk", "hdf
 inline constexpr std::array<std::string_view, 5> extra_output_fields{
     "acceleration", "pressure_density", "pressure_divergence", "neighbors", "a_ii"};
 
-constexpr std::string_view to_string(ScalarType e) { return scalar_type_names[static_cast<std::size_t>(e)]; }
-constexpr std::string_view to_string(ViscosityModel e) { return viscosity_model_names[static_cast<std::size_t>(e)]; }
-constexpr std::string_view to_string(SurfaceTensionModel e) { return surface_tension_model_names[static_cast<std::size_t>(e)]; }
-constexpr std::string_view to_string(KernelType e) { return kernel_type_names[static_cast<std::size_t>(e)]; }
-constexpr std::string_view to_string(Method e) { return method_names[static_cast<std::size_t>(e)]; }
-constexpr std::string_view to_string(BlockShape e) { return block_shape_names[static_cast<std::size_t>(e)]; }
-constexpr std::string_view to_string(VelocityField e) { return velocity_field_names[static_cast<std::size_t>(e)]; }
-constexpr std::string_view to_string(WallKind e) { return wall_kind_names[static_cast<std::size_t>(e)]; }
-constexpr std::string_view to_string(ProbeKind e) { return probe_kind_names[static_cast<std::size_t>(e)]; }
-constexpr std::string_view to_string(OutputFormat e) { return output_format_names[static_cast<std::size_t>(e)]; }
+/// The case-file word of an enumerator.
+constexpr std::string_view to_string(Precision e) { return precision_names[std::size_t(e)]; }
+constexpr std::string_view to_string(ViscosityModel e) { return viscosity_model_names[std::size_t(e)]; }
+constexpr std::string_view to_string(SurfaceTensionModel e) {
+  return surface_tension_model_names[std::size_t(e)];
+}
+constexpr std::string_view to_string(KernelType e) { return kernel_type_names[std::size_t(e)]; }
+constexpr std::string_view to_string(Method e) { return method_names[std::size_t(e)]; }
+constexpr std::string_view to_string(BlockShape e) { return block_shape_names[std::size_t(e)]; }
+constexpr std::string_view to_string(VelocityField e) { return velocity_field_names[std::size_t(e)]; }
+constexpr std::string_view to_string(WallKind e) { return wall_kind_names[std::size_t(e)]; }
+constexpr std::string_view to_string(ProbeKind e) { return probe_kind_names[std::size_t(e)]; }
+constexpr std::string_view to_string(OutputFormat e) { return output_format_names[std::size_t(e)]; }
 
 /// The kernel's default h/dx; must equal CubicSpline::default_h_over_dx and
 /// WendlandC2::default_h_over_dx (a unit test checks).
@@ -227,7 +230,7 @@ struct Probe {
 struct Case {
   std::string description;  ///< free text
   int dimension = 2;        ///< 2 or 3, required
-  ScalarType scalar = ScalarType::f64;
+  Precision scalar = Precision::float64;
   Vec3 gravity{0.0, -9.81, 0.0};  ///< [m/s^2]; a zero vector turns gravity off
   double gravity_ramp_time = 0.0;  ///< >= 0 [s]: gravity grows linearly from 0 over this time
   Fluid fluid;

@@ -41,8 +41,10 @@ class Hdf5SeriesWriter {
  public:
   using Options = Hdf5WriterOptions;
 
-  /// Creates (truncates) `file` and writes an empty .xmf beside it. Throws IoError if the
-  /// directory does not exist or is not writable, ConfigError for a gzip level outside [1, 9].
+  /// Creates (truncates) `file` and removes an .xmf of an older run beside it; the .xmf is
+  /// written with the first frame (ParaView 5.11's XDMFReader crashes on one without grids).
+  /// Throws IoError if the directory does not exist or is not writable, ConfigError for a gzip
+  /// level outside [1, 9] or a path without a file name.
   explicit Hdf5SeriesWriter(std::filesystem::path file, Options options = {});
   /// Closes every HDF5 handle and the file. Never throws.
   ~Hdf5SeriesWriter();

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <span>
 #include <sstream>
@@ -27,6 +28,8 @@ class CellGrid {
 
   /// Grid covering [lo, hi] on non-periodic axes and exactly the domain on periodic ones.
   /// Periodic axes need at least 3 cells (domain length >= 3 support radii).
+  /// Cells are a little wider than the support (see cell_margin), so that rounding in the
+  /// cell index can never put two particles closer than the support two cells apart.
   CellGrid(const Domain<Dim, Scalar>& domain, const VecT& lo, const VecT& hi, Scalar support)
       : domain_(domain), support_(support) {
     if (!(support > Scalar(0))) throw ConfigError("cell grid: support radius must be positive");
@@ -34,21 +37,26 @@ class CellGrid {
     for (int a = 0; a < Dim; ++a) {
       if (domain.periodic[a]) {
         const Scalar len = domain.max[a] - domain.min[a];
-        dims_[a] = static_cast<std::int64_t>(std::floor(len / support));
-        if (dims_[a] < 3) {
+        const auto dims0 = static_cast<std::int64_t>(std::floor(len / support));
+        if (dims0 < 3) {
           std::ostringstream os;
           os << "periodic axis " << a << ": domain length " << len << " is shorter than 3 kernel supports ("
              << 3 * support << ")";
           throw ConfigError(os.str());
         }
+        // With 3 cells every cell neighbours every other, so no margin is needed there.
+        dims_[a] = std::max<std::int64_t>(
+            3, static_cast<std::int64_t>(std::floor(len / (support * cell_margin(dims0)))));
         origin_[a] = domain.min[a];
         cell_[a] = len / Scalar(dims_[a]);
         upper_[a] = domain.max[a];
       } else {
         if (!(hi[a] > lo[a])) throw ConfigError("cell grid: empty extent on an axis");
-        dims_[a] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil((hi[a] - lo[a]) / support)));
+        const Scalar extent = hi[a] - lo[a];
+        const auto dims0 = static_cast<std::int64_t>(std::ceil(extent / support));
+        cell_[a] = support * cell_margin(dims0);
+        dims_[a] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(extent / cell_[a])));
         origin_[a] = lo[a];
-        cell_[a] = support;
         upper_[a] = hi[a];
       }
       inv_cell_[a] = Scalar(1) / cell_[a];
@@ -129,6 +137,16 @@ class CellGrid {
       const auto r = static_cast<std::size_t>(rank_[static_cast<std::size_t>(linear_of(q))]);
       for (Index s = cell_start_[r]; s < cell_start_[r + 1]; ++s) f(sorted_[static_cast<std::size_t>(s)]);
     }
+  }
+
+  /// Cell edge / support: 1 + 16 eps (cells + 4). The cell index floor((x - origin) / cell)
+  /// is off by up to ~3 ulp of the index (~1.5 eps cells), and a pair accepted by the rounded
+  /// test |x_i - x_j|^2 < support^2 may be apart by support (1 + (Dim + 3) eps / 2), so two
+  /// such particles could land two cells apart and be missed when cell == support. A margin
+  /// above 4 eps (cells + 2) rules that out; this one is 4x that (2e-4 for float with 100
+  /// cells per axis, 1e-12 for double: no measurable cost).
+  static Scalar cell_margin(std::int64_t cells) {
+    return Scalar(1) + Scalar(16) * std::numeric_limits<Scalar>::epsilon() * Scalar(cells + 4);
   }
 
   std::size_t bytes() const {

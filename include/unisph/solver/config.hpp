@@ -44,7 +44,8 @@ struct SolverConfig {
   int max_iterations = 100;
   int min_iterations = 2;
   double warm_start = 0.5;             ///< p^0 = warm_start * previous solution
-  double boundary_gamma = 1.0;         ///< gamma of the boundary pressure term (method.md §2)
+  double boundary_gamma = 2.0;         ///< gamma of the boundary pressure term (method.md §2): 2 = p_b = p_i
+  bool wall_hydrostatic = true;        ///< extrapolate the mirrored wall pressure hydrostatically
 
   // Time step.
   double cfl = 0.4;

@@ -31,6 +31,8 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::non_pressure(Scalar dt) {
   const auto m = f[scene_.mass];
   const auto rho = std::span<const Scalar>(f[rho_]);
   const auto x = std::span<const VecT>(f.x());
+  if (has_walls_ && cfg_.wall_hydrostatic && g.squaredNorm() > 0)
+    add_wall_hydrostatic_pressure<Dim, Scalar>(wall_view(), scene_.domain, x, scene_.boundary.x(), rho, g, a_);
   const auto v = std::span<const VecT>(f.v());
   const Scalar nu = static_cast<Scalar>(cfg_.viscosity_value);
   switch (cfg_.viscosity) {

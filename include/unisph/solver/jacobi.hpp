@@ -31,9 +31,13 @@ struct JacobiControl {
 
 /// Solves A p = s with relaxed Jacobi, p_i <- max(0, p_i + omega (s_i - (A p)_i) / a_ii).
 /// `p` holds the previous solution on entry (warm start) and the new one on exit; sys.a_p
-/// holds a^p(p) on exit. The error after iteration k is eta = avg_i max(0, (A p^k)_i - s_i)/rho0,
-/// i.e. the predicted relative compression (density-type sources) or dt * divergence
-/// (divergence source), free-surface deficits counting zero (method.md §3). The solve stops at
+/// holds a^p(p) on exit. The error after iteration k is eta = avg_i e_i / rho0 with the residual
+/// r_i = (A p^k)_i - s_i, i.e. the predicted density deviation (density-type sources) or dt times
+/// the divergence (divergence source): e_i = max(0, r_i) where p_i = 0 (free-surface deficits
+/// count zero, method.md §3) and e_i = |r_i| where p_i > 0. The second case is stricter than
+/// method.md's max(0, r_i) everywhere: that measure cannot see over-pressure (predicted
+/// expansion of a particle under pressure), so a warm start that overshoots passes as converged
+/// and the column blows up (measured: hydrostatic column, warm start 1, tol 1e-5). The solve stops at
 /// the first p^k with eta <= tol and k >= min_iterations - 1 (so at least min_iterations operator
 /// applications), keeping p^k, or after max_iterations. Iterations = operator applications.
 template <int Dim, class Scalar, class Policy>
@@ -79,7 +83,9 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
       const Scalar ap = ppe_product_row(i, ff, sys.wall_grad[i], sys.m, std::span<const Vec<Dim, Scalar>>(sys.a_p), dt2);
       const Scalar resid = sys.source[i] - ap;
       sys.residual[i] = resid;
-      return std::max(Scalar(0), -resid);
+      // A particle under pressure must meet its target both ways; a free one (p = 0) only
+      // must not be compressed: its deficit cannot be corrected and counts zero.
+      return p[i] > Scalar(0) ? std::abs(resid) : std::max(Scalar(0), -resid);
     });
     st.iterations = k + 1;
     st.error = err_sum * inv_n_rho0;

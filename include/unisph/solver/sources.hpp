@@ -26,7 +26,8 @@ struct DensityInvariance {
   static constexpr bool divergence = false;
   template <class Scalar>
   Scalar operator()(const SourceContext<Scalar>& c, Index i) const {
-    return c.rho0 - (c.rho[i] + c.dt * c.drho_dt[i]);
+    // Written as (rho0 - rho_i) - dt Drho/Dt so that Blended{1} gives the same bits.
+    return (c.rho0 - c.rho[i]) - c.dt * c.drho_dt[i];
   }
 };
 
@@ -48,7 +49,7 @@ struct Blended {
   double alpha = 0.01;
   template <class Scalar>
   Scalar operator()(const SourceContext<Scalar>& c, Index i) const {
-    return -c.dt * c.drho_dt[i] + c.scalar(alpha) * (c.rho0 - c.rho[i]);
+    return c.scalar(alpha) * (c.rho0 - c.rho[i]) - c.dt * c.drho_dt[i];
   }
 };
 

@@ -3,6 +3,8 @@
 /// matrix-free product (A p)_i. Written once for every source term.
 #include <span>
 
+#include "unisph/core/domain.hpp"
+
 #include "unisph/sph/views.hpp"
 #include "unisph/util/parallel.hpp"
 
@@ -37,6 +39,29 @@ void compute_wall_gradient(const BoundaryView<Dim, Scalar>& wall, Index n, std::
     Vec<Dim, Scalar> sum = Vec<Dim, Scalar>::Zero();
     for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) sum += wall.psi[fb.list.indices[k]] * fb.grad_w[k];
     g[i] = sum;
+  });
+}
+
+/// The explicit part of the wall pressure when the mirrored wall pressure is extrapolated
+/// hydrostatically, p_b = p_i + rho_i g.(x_b - x_i) (in the spirit of Adami et al. 2012, eq. 27):
+/// the symmetric wall term sum_b Psi_b (p_i + p_b)/rho_i^2 gradW_ib splits into the implicit
+/// gamma = 2 term of the PPE and this pressure-independent one,
+///   a_i -= 1/rho_i sum_b Psi_b (g.(x_b - x_i)) gradW_ib.
+/// Without it a wall-adjacent particle misses the wall side of the vertical pressure gradient
+/// and slides down a vertical slip wall (16 % of g at h = dx).
+template <int Dim, class Scalar>
+void add_wall_hydrostatic_pressure(const BoundaryView<Dim, Scalar>& wall, const Domain<Dim, Scalar>& dom,
+                                   std::span<const Vec<Dim, Scalar>> x, std::span<const Vec<Dim, Scalar>> xb,
+                                   std::span<const Scalar> rho, const Vec<Dim, Scalar>& g, std::span<Vec<Dim, Scalar>> a) {
+  if (!wall.present()) return;
+  const auto& fb = *wall.pairs;
+  parallel_for(fb.rows(), [&](Index i) {
+    Vec<Dim, Scalar> sum = Vec<Dim, Scalar>::Zero();
+    for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
+      const Index b = fb.list.indices[k];
+      sum += (wall.psi[b] * g.dot(-dom.delta(x[i], xb[b]))) * fb.grad_w[k];
+    }
+    a[i] -= sum / rho[i];
   });
 }
 

@@ -1,0 +1,178 @@
+/// Case diagnostics and text helpers (no TOML types): issue formatting, CaseError, the issue
+/// collector, "did you mean", number formatting, and the syntax of `--set` keys.
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+
+#include "case_internal.hpp"
+
+namespace unisph::io {
+
+std::string format_issue(const CaseIssue& issue) {
+  std::string s;
+  if (issue.file == detail::set_origin) {
+    s = std::string(detail::set_origin) + (issue.key.empty() ? "" : " " + issue.key) + ": ";
+  } else {
+    s = issue.file + (issue.line > 0 ? ":" + std::to_string(issue.line) : "") + ": ";
+    if (!issue.key.empty()) s += issue.key + ": ";
+  }
+  return s + issue.message;
+}
+
+namespace {
+std::string format_issues(const std::vector<CaseIssue>& issues) {
+  std::string s;
+  for (const CaseIssue& i : issues) s += (s.empty() ? "" : "\n") + format_issue(i);
+  return s;
+}
+}  // namespace
+
+CaseError::CaseError(std::vector<CaseIssue> issues)
+    : Error(format_issues(issues)), issues_(std::move(issues)) {}
+
+std::string CaseError::count_text() const {
+  return std::to_string(issues_.size()) + (issues_.size() == 1 ? " error" : " errors") + " in case file";
+}
+
+namespace detail {
+
+Where Diagnostics::where(std::string key) const {
+  while (!key.empty()) {
+    if (const auto it = given_.find(key); it != given_.end()) return it->second;
+    const std::size_t cut = key.find_last_of(".[");
+    key.resize(cut == std::string::npos ? 0 : cut);
+  }
+  return Where{file_, 0, 0};
+}
+
+void Diagnostics::error(const Where& where, std::string key, std::string message) {
+  issues_.push_back(Entry{where, CaseIssue{where.file, where.line, std::move(key), std::move(message)}});
+}
+
+bool Diagnostics::bad(std::string_view key) const {
+  return std::any_of(issues_.begin(), issues_.end(), [&](const Entry& e) {
+    const std::string& k = e.issue.key;
+    if (k.compare(0, key.size(), key) != 0) return false;
+    return k.size() == key.size() || k[key.size()] == '.' || k[key.size()] == '[';
+  });
+}
+
+bool Diagnostics::bad_here(std::string_view key) const {
+  return std::any_of(issues_.begin(), issues_.end(), [&](const Entry& e) { return e.issue.key == key; });
+}
+
+void Diagnostics::raise() const {
+  std::vector<Entry> sorted = issues_;
+  const auto rank = [](const Entry& e) { return e.where.from_set() ? 2 : e.where.line > 0 ? 0 : 1; };
+  std::stable_sort(sorted.begin(), sorted.end(), [&](const Entry& a, const Entry& b) {
+    if (rank(a) != rank(b)) return rank(a) < rank(b);
+    if (a.where.line != b.where.line) return a.where.line < b.where.line;
+    return a.where.column < b.where.column;
+  });
+  std::vector<CaseIssue> out;
+  for (const Entry& e : sorted) out.push_back(e.issue);
+  throw CaseError(std::move(out));
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::size_t> d((n + 1) * (m + 1));
+  const auto at = [&](std::size_t i, std::size_t j) -> std::size_t& { return d[i * (m + 1) + j]; };
+  for (std::size_t i = 0; i <= n; ++i) at(i, 0) = i;
+  for (std::size_t j = 0; j <= m; ++j) at(0, j) = j;
+  for (std::size_t i = 1; i <= n; ++i)
+    for (std::size_t j = 1; j <= m; ++j) {
+      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      at(i, j) = std::min({at(i - 1, j) + 1, at(i, j - 1) + 1, at(i - 1, j - 1) + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        at(i, j) = std::min(at(i, j), at(i - 2, j - 2) + 1);  // transposition
+    }
+  return at(n, m);
+}
+
+std::string_view closest(std::string_view word, const std::vector<std::string_view>& valid) {
+  // One edit per three letters, at least one and at most three: "evry" -> "every", but "dt"
+  // is not a typo of "end".
+  const std::size_t limit = std::clamp<std::size_t>(word.size() / 3, 1, 3);
+  std::string_view best;
+  std::size_t best_distance = limit + 1;
+  for (std::string_view v : valid)
+    if (const std::size_t dist = edit_distance(word, v); dist < best_distance) best = v, best_distance = dist;
+  return best;
+}
+
+std::string join(const std::vector<std::string_view>& words) {
+  std::string s;
+  for (std::string_view w : words) s += (s.empty() ? "" : ", ") + std::string(w);
+  return s;
+}
+
+std::string format_number(double x) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);  // shortest round-trip form
+  return std::string(buf, r.ptr);
+}
+
+std::string format_vec(const Vec3& v, int dim) {
+  std::string s = "[";
+  for (int a = 0; a < dim; ++a) s += (a ? ", " : "") + format_number(v[static_cast<std::size_t>(a)]);
+  return s + "]";
+}
+
+namespace {
+bool is_name_char(char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-'; }
+bool is_digits(std::string_view s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+}
+}  // namespace
+
+bool split_key(std::string_view key, std::vector<KeyPart>& parts) {
+  std::size_t i = 0;
+  while (i < key.size()) {
+    std::string_view seg;
+    bool bracket = false;
+    if (key[i] == '[') {
+      const std::size_t j = key.find(']', i);
+      if (j == std::string_view::npos) return false;
+      seg = key.substr(i + 1, j - i - 1);
+      bracket = true;
+      i = j + 1;
+    } else {
+      std::size_t j = i;
+      while (j < key.size() && is_name_char(key[j])) ++j;
+      seg = key.substr(i, j - i);
+      i = j;
+    }
+    if (seg.empty() || (bracket && !is_digits(seg))) return false;
+    if (is_digits(seg) && seg.size() > 6) return false;
+    if (is_digits(seg)) parts.push_back(KeyPart{"", std::stoul(std::string(seg))});
+    else parts.push_back(KeyPart{std::string(seg), 0});
+    if (i < key.size()) {
+      if (key[i] == '.' && i + 1 < key.size()) ++i;
+      else if (key[i] != '[') return false;
+    }
+  }
+  return !parts.empty() && !parts.front().name.empty();
+}
+
+std::string key_text(const std::vector<KeyPart>& parts, std::size_t n) {
+  std::string s;
+  for (std::size_t i = 0; i < n && i < parts.size(); ++i)
+    s += parts[i].name.empty() ? "[" + std::to_string(parts[i].index) + "]" : (i ? "." : "") + parts[i].name;
+  return s;
+}
+
+bool is_bare_word(std::string_view s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  if (s == "true" || s == "false" || s == "inf" || s == "nan") return false;
+  return std::all_of(s.begin(), s.end(), [](char ch) { return is_name_char(ch) || ch == '.'; });
+}
+
+std::string trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string_view::npos) return {};
+  return std::string(s.substr(b, s.find_last_not_of(" \t") - b + 1));
+}
+
+}  // namespace detail
+}  // namespace unisph::io

@@ -1,0 +1,531 @@
+// Neighbour search: CellGrid + build_neighbor_list against brute force (all pairs, own
+// minimum-image code) on random, clustered and lattice sets, 2D/3D, float/double, with and
+// without periodic axes, particles on cell faces and on the domain edge; fluid-boundary lists;
+// invalid positions; the Morton order; the cached pair kernels.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <random>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "../support/check.hpp"
+#include "unisph/unisph.hpp"
+
+using namespace unisph;
+
+namespace {
+
+template <int Dim, class Scalar>
+using VecList = std::vector<Vec<Dim, Scalar>>;
+
+/// x_i - x_j, minimum image on periodic axes, written independently of Domain::delta: the image
+/// shift k len (k in -2..2) with the smallest |d|; on a tie the unshifted (k = 0) value wins.
+template <int Dim, class Scalar>
+Vec<Dim, Scalar> min_image(const Domain<Dim, Scalar>& dom, const Vec<Dim, Scalar>& xi, const Vec<Dim, Scalar>& xj) {
+  Vec<Dim, Scalar> d = xi - xj;
+  for (int a = 0; a < Dim; ++a) {
+    if (!dom.periodic[a]) continue;
+    const Scalar len = dom.max[a] - dom.min[a];
+    Scalar best = d[a];
+    for (int k : {-2, -1, 1, 2}) {
+      const Scalar c = d[a] + Scalar(k) * len;
+      if (std::abs(c) < std::abs(best)) best = c;
+    }
+    d[a] = best;
+  }
+  return d;
+}
+
+/// Brute-force rows: j ascending with |x_i - x_j|^2 < support^2 (the library's criterion).
+template <int Dim, class Scalar>
+std::vector<std::vector<Index>> brute_force(const Domain<Dim, Scalar>& dom, const VecList<Dim, Scalar>& sources,
+                                            const VecList<Dim, Scalar>& targets, bool same_set, Scalar support) {
+  std::vector<std::vector<Index>> rows(targets.size());
+  const Scalar r2max = support * support;
+  for (std::size_t i = 0; i < targets.size(); ++i)
+    for (std::size_t j = 0; j < sources.size(); ++j) {
+      if (same_set && i == j) continue;
+      if (min_image(dom, targets[i], sources[j]).squaredNorm() < r2max) rows[i].push_back(static_cast<Index>(j));
+    }
+  return rows;
+}
+
+/// Structural checks of a CSR list and equality with the brute-force rows. Returns nnz.
+template <int Dim, class Scalar>
+std::size_t compare(const NeighborList& nl, const std::vector<std::vector<Index>>& ref, bool same_set,
+                    const std::string& what) {
+  bool ok = nl.rows() == static_cast<Index>(ref.size()) && nl.offsets.size() == ref.size() + 1 && nl.offsets[0] == 0 &&
+            nl.nnz() == static_cast<Index>(nl.indices.size());
+  CHECK_MSG(ok, what << ": CSR shape");
+  if (!ok) return 0;
+  int reported = 0;
+  std::size_t nnz = 0;
+  for (Index i = 0; i < nl.rows(); ++i) {
+    const auto row = nl.row(i);
+    const auto& r = ref[static_cast<std::size_t>(i)];
+    nnz += r.size();
+    bool ascending = true, self = false;
+    for (std::size_t k = 0; k < row.size(); ++k) {
+      if (k > 0 && !(row[k - 1] < row[k])) ascending = false;
+      if (same_set && row[k] == i) self = true;
+    }
+    const bool equal = std::equal(row.begin(), row.end(), r.begin(), r.end());
+    if ((!ascending || self || !equal) && reported++ < 5) {
+      std::ostringstream os;
+      for (Index j : row)
+        if (!std::binary_search(r.begin(), r.end(), j)) os << " +" << j;
+      for (Index j : r)
+        if (std::find(row.begin(), row.end(), j) == row.end()) os << " -" << j;
+      CHECK_MSG(false, what << ": row " << i << (ascending ? "" : " not ascending") << (self ? " has the self pair" : "")
+                            << (equal ? "" : " differs from brute force:") << os.str());
+    }
+  }
+  CHECK_MSG(reported == 0, what << ": " << reported << " bad rows");
+  return nnz;
+}
+
+/// Grid over the domain (non-periodic axes: [dom.min, dom.max]), same-set list vs brute force.
+template <int Dim, class Scalar>
+std::size_t check_same_set(const Domain<Dim, Scalar>& dom, const VecList<Dim, Scalar>& x, Scalar support,
+                           const std::string& what) {
+  CellGrid<Dim, Scalar> grid(dom, dom.min, dom.max, support);
+  grid.build(x);
+  NeighborList nl;
+  build_neighbor_list<Dim, Scalar>(grid, x, x, true, nl);
+  return compare<Dim, Scalar>(nl, brute_force(dom, x, x, true, support), true, what);
+}
+
+template <int Dim, class Scalar>
+Domain<Dim, Scalar> box_domain(double lo, double hi, int periodic_axes /* bit mask */) {
+  Domain<Dim, Scalar> d;
+  d.min = Vec<Dim, Scalar>::Constant(Scalar(lo));
+  d.max = Vec<Dim, Scalar>::Constant(Scalar(hi));
+  for (int a = 0; a < Dim; ++a) d.periodic[a] = (periodic_axes >> a) & 1;
+  return d;
+}
+
+std::string label(int dim, std::size_t scalar_bytes, int mask, const char* set) {
+  return std::string(set) + " " + std::to_string(dim) + "D " + (scalar_bytes == 4 ? "float" : "double") +
+         " periodic mask " + std::to_string(mask);
+}
+
+// The periodic cases: none, axis 0 only, one other single axis, all axes.
+template <int Dim>
+std::vector<int> periodic_masks() {
+  return {0, 1, 2, (1 << Dim) - 1};
+}
+
+template <int Dim, class Scalar>
+void check_random_and_clustered() {
+  std::mt19937 rng(2024 + Dim * 10 + int(sizeof(Scalar)));
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> g(0, 1);
+  const int n = Dim == 2 ? 700 : 900;
+  for (int mask : periodic_masks<Dim>()) {
+    const auto dom = box_domain<Dim, Scalar>(-0.3, 0.7, mask);
+    const Scalar support = Scalar(Dim == 2 ? 0.07 : 0.13);  // not a divisor of the length 1
+    // Uniform random.
+    VecList<Dim, Scalar> x(n);
+    for (auto& p : x)
+      for (int a = 0; a < Dim; ++a) p[a] = Scalar(-0.3 + u(rng));
+    const std::size_t nnz = check_same_set<Dim, Scalar>(dom, x, support, label(Dim, sizeof(Scalar), mask, "random"));
+    CHECK(nnz > std::size_t(n));  // the test is not vacuous
+    // Clustered: 5 tight blobs (sigma = support / 4), one centred on the domain corner so that on
+    // periodic axes it wraps and on others it is clamped against the faces.
+    VecList<Dim, Scalar> c;
+    for (int b = 0; b < 5; ++b) {
+      Vec<Dim, Scalar> centre;
+      for (int a = 0; a < Dim; ++a) centre[a] = b == 0 ? dom.min[a] : Scalar(-0.3 + u(rng));
+      for (int k = 0; k < n / 5; ++k) {
+        Vec<Dim, Scalar> p;
+        for (int a = 0; a < Dim; ++a) p[a] = centre[a] + Scalar(0.25 * double(support) * g(rng));
+        dom.wrap(p);
+        for (int a = 0; a < Dim; ++a) p[a] = std::clamp(p[a], dom.min[a], dom.max[a]);
+        c.push_back(p);
+      }
+    }
+    const std::size_t nnz_c = check_same_set<Dim, Scalar>(dom, c, support, label(Dim, sizeof(Scalar), mask, "clustered"));
+    CHECK(nnz_c > 20 * c.size());  // dense blobs: rows of tens of neighbours
+  }
+}
+
+/// Lattices whose points lie exactly on cell faces: positions origin + k (cell / m) include every
+/// multiple of the cell size, and pair distances equal to the support occur in large numbers
+/// (the strict test |r| < support must hold exactly, rounding included). Also the edge x == max.
+template <int Dim, class Scalar>
+void check_lattice_on_faces() {
+  struct Setup {
+    double lo, len, support;
+    int per_cell;  // lattice points per cell edge
+  };
+  // Cell sizes that are (0.1, 0.3) and are not (0.125, 0.25) exact binary fractions, origins
+  // at zero and off zero.
+  const Setup setups[] = {{0.0, 1.0, 0.1, 2}, {-0.7, 1.2, 0.3, 3}, {0.0, 1.0, 0.125, 1}, {0.3, 1.5, 0.25, 2},
+                          {-1.1, 0.9, 0.1, 1}};
+  for (const auto& s : setups) {
+    for (int mask : periodic_masks<Dim>()) {
+      const auto dom = box_domain<Dim, Scalar>(s.lo, s.lo + s.len, mask);
+      const Scalar support = Scalar(s.support);
+      // Periodic axes must hold an integer number of lattice spacings, so use a spacing dividing len.
+      const int cells = int(std::lround(s.len / s.support));
+      const int m = cells * s.per_cell;  // lattice points across (plus the one at max)
+      std::vector<Scalar> coords;
+      for (int k = 0; k <= m; ++k) coords.push_back(Scalar(s.lo) + Scalar(k) * (Scalar(s.len) / Scalar(m)));
+      coords.back() = dom.max[0];  // x == max exactly (the last point is the upper face)
+      if (Dim == 3 && coords.size() > 10) {
+        // Keep the brute force cheap in 3D: the 5 planes next to each face (both faces, so the
+        // periodic wrap is exercised), instead of the whole lattice.
+        std::vector<Scalar> ends(coords.begin(), coords.begin() + 5);
+        ends.insert(ends.end(), coords.end() - 5, coords.end());
+        coords = ends;
+      }
+      VecList<Dim, Scalar> x;
+      if constexpr (Dim == 2) {
+        for (Scalar y : coords)
+          for (Scalar xx : coords) x.push_back(Vec<Dim, Scalar>(xx, y));
+      } else {
+        for (Scalar z : coords)
+          for (Scalar y : coords)
+            for (Scalar xx : coords) x.push_back(Vec<Dim, Scalar>(xx, y, z));
+      }
+      std::string what = label(Dim, sizeof(Scalar), mask, "lattice on faces") + " lo " + std::to_string(s.lo) +
+                         " support " + std::to_string(s.support);
+      check_same_set<Dim, Scalar>(dom, x, support, what);
+    }
+  }
+}
+
+/// Many random (origin, support) pairs with particles at integer multiples of the cell size and
+/// half-cell size: the cell index of a point on a face is at the mercy of rounding, so pairs at
+/// distance ~support between face points must still be found.
+template <int Dim, class Scalar>
+void check_face_points_random_cells() {
+  std::mt19937 rng(99 + Dim + int(sizeof(Scalar)));
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 30; ++trial) {
+    const double support = 0.01 + 0.5 * u(rng);
+    const double lo = -3 + 6 * u(rng);
+    const int cells = 4 + int(8 * u(rng));  // >= 4: floor(len / support) may round down to 3
+    const int mask = trial % 2 ? 0 : 1;
+    const auto dom = box_domain<Dim, Scalar>(lo, lo + cells * support, mask);
+    VecList<Dim, Scalar> x;
+    const int npts = Dim == 2 ? 300 : 400;
+    for (int k = 0; k < npts; ++k) {
+      Vec<Dim, Scalar> p;
+      for (int a = 0; a < Dim; ++a) p[a] = Scalar(lo) + Scalar(int(u(rng) * 2 * cells + 0.5)) * (Scalar(support) / Scalar(2));
+      for (int a = 0; a < Dim; ++a) p[a] = std::min(p[a], dom.max[a]);
+      x.push_back(p);
+    }
+    check_same_set<Dim, Scalar>(dom, x, Scalar(support),
+                                label(Dim, sizeof(Scalar), mask, "face points") + " trial " + std::to_string(trial));
+  }
+}
+
+/// Particles on the domain boundary: x == min and x == max exactly on every axis, corners
+/// included, plus a few interior ones.
+template <int Dim, class Scalar>
+void check_domain_edges() {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int mask : periodic_masks<Dim>()) {
+    const auto dom = box_domain<Dim, Scalar>(-0.45, 0.55, mask);
+    const Scalar support = Scalar(0.2);
+    VecList<Dim, Scalar> x;
+    for (int k = 0; k < 400; ++k) {
+      Vec<Dim, Scalar> p;
+      for (int a = 0; a < Dim; ++a) {
+        const double r = u(rng);
+        p[a] = r < 0.3 ? dom.min[a] : r < 0.6 ? dom.max[a] : Scalar(-0.45 + u(rng));
+      }
+      x.push_back(p);
+    }
+    check_same_set<Dim, Scalar>(dom, x, support, label(Dim, sizeof(Scalar), mask, "domain edges"));
+  }
+}
+
+/// Fluid-boundary: targets (fluid) against sources of another set (wall samples around the
+/// box and an overhang beyond the periodic faces, as sample_plane produces), same_set = false.
+template <int Dim, class Scalar>
+void check_fluid_boundary() {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> u(0, 1);
+  const Scalar dx = Scalar(0.05), support = Scalar(0.1);
+  for (int mask : periodic_masks<Dim>()) {
+    const auto dom = box_domain<Dim, Scalar>(0, 1, mask);
+    VecList<Dim, Scalar> fluid(Dim == 2 ? 500 : 600);
+    for (auto& p : fluid)
+      for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
+    // Wall samples: two layers outside the unit box on every face (lattice dx), which on a
+    // periodic axis overhang the domain by up to 2 dx.
+    Vec<Dim, Scalar> lo = dom.min, hi = dom.max;
+    auto walls = sample_tank<Dim, Scalar>(lo, hi, dx, 2, false);
+    if (walls.size() > 1500) {
+      std::shuffle(walls.begin(), walls.end(), rng);
+      walls.resize(1500);
+    }
+    // The solver's wall grid covers domain and samples, padded by one support.
+    const Vec<Dim, Scalar> pad = Vec<Dim, Scalar>::Constant(support);
+    CellGrid<Dim, Scalar> grid(dom, lo - Scalar(2) * dx * Vec<Dim, Scalar>::Ones() - pad,
+                               hi + Scalar(2) * dx * Vec<Dim, Scalar>::Ones() + pad, support);
+    grid.build(walls);
+    NeighborList nl;
+    build_neighbor_list<Dim, Scalar>(grid, walls, fluid, false, nl);
+    const std::size_t nnz = compare<Dim, Scalar>(nl, brute_force(dom, walls, fluid, false, support), false,
+                                                 label(Dim, sizeof(Scalar), mask, "fluid-boundary"));
+    CHECK(nnz > 0);
+    // The same set through the same_set = false path keeps the self pair (distance 0).
+    CellGrid<Dim, Scalar> fgrid(dom, dom.min, dom.max, support);
+    fgrid.build(fluid);
+    build_neighbor_list<Dim, Scalar>(fgrid, fluid, fluid, false, nl);
+    compare<Dim, Scalar>(nl, brute_force(dom, fluid, fluid, false, support), false,
+                         label(Dim, sizeof(Scalar), mask, "fluid as other set"));
+  }
+}
+
+template <int Dim, class Scalar>
+void check_invalid() {
+  using V = Vec<Dim, Scalar>;
+  for (int mask : {0, 1}) {
+    const auto dom = box_domain<Dim, Scalar>(0, 1, mask);
+    CellGrid<Dim, Scalar> grid(dom, dom.min, dom.max, Scalar(0.2));
+    VecList<Dim, Scalar> x(50, V::Constant(Scalar(0.5)));
+    std::vector<std::int64_t> ids(50);
+    for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = 1000 + 7 * std::int64_t(i);
+    auto expect = [&](const VecList<Dim, Scalar>& pts, Index index, const char* what) {
+      bool thrown = false;
+      try {
+        grid.build(pts, ids);
+      } catch (const InvalidParticle& e) {
+        thrown = true;
+        const std::string msg = e.what();
+        const std::string name = "particle " + std::to_string(ids[static_cast<std::size_t>(index)]);
+        CHECK_MSG(e.id() == ids[static_cast<std::size_t>(index)] && e.index() == index, what << ": " << msg);
+        CHECK_MSG(msg.find(name) != std::string::npos, what << ": message does not name the particle: " << msg);
+      }
+      CHECK_MSG(thrown, what << ": no InvalidParticle");
+    };
+    const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN(), inf = std::numeric_limits<Scalar>::infinity();
+    auto bad = x;
+    bad[17][Dim - 1] = nan;
+    expect(bad, 17, "NaN");
+    bad = x;
+    bad[3][0] = inf;  // infinite, on the periodic axis when mask = 1
+    expect(bad, 3, "inf");
+    bad = x;
+    bad[40][Dim - 1] = Scalar(1) + Scalar(1e-3);  // outside on a non-periodic axis
+    expect(bad, 40, "outside above");
+    bad = x;
+    bad[0][Dim - 1] = -std::numeric_limits<Scalar>::min();  // just below the lower face
+    expect(bad, 0, "outside below");
+    // Several bad particles: the lowest index is reported.
+    bad = x;
+    bad[31][Dim - 1] = nan;
+    bad[9][Dim - 1] = Scalar(7);
+    bad[44][0] = nan;
+    expect(bad, 9, "lowest index");
+    // Without ids the index is the name.
+    bad = x;
+    bad[12][1] = nan;
+    try {
+      grid.build(bad);
+      CHECK_MSG(false, "no throw without ids");
+    } catch (const InvalidParticle& e) {
+      CHECK(e.id() == 12 && std::string(e.what()).find("particle 12") != std::string::npos);
+    }
+    // The grid is still usable after a refused build.
+    grid.build(x, ids);
+    NeighborList nl;
+    build_neighbor_list<Dim, Scalar>(grid, x, x, true, nl);
+    CHECK(nl.nnz() == 50 * 49);
+  }
+  // A periodic axis needs 3 cells.
+  CHECK_THROWS((CellGrid<Dim, Scalar>(box_domain<Dim, Scalar>(0, 1, 1), V::Zero(), V::Ones(), Scalar(0.34))), ConfigError);
+  CHECK_THROWS((CellGrid<Dim, Scalar>(box_domain<Dim, Scalar>(0, 1, 0), V::Zero(), V::Ones(), Scalar(0))), ConfigError);
+}
+
+/// Morton order(): a permutation, sorted by the Morton code of each particle's cell and stable;
+/// after ParticleSet::reorder the lists describe the same pairs, identified by id.
+template <int Dim, class Scalar>
+void check_morton_reorder() {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int mask : {0, (1 << Dim) - 1}) {
+    const auto dom = box_domain<Dim, Scalar>(0, 1, mask);
+    const Scalar support = Scalar(0.09);
+    ParticleSet<Dim, Scalar> set;
+    const auto tag = set.add_scalar("tag", "1", role_reorder);
+    for (int k = 0; k < 1500; ++k) {
+      Vec<Dim, Scalar> p;
+      for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
+      set.push_back(p, Vec<Dim, Scalar>::Zero());
+      set[tag][k] = Scalar(k);
+    }
+    // Shuffle first so that ids and indices differ.
+    std::vector<Index> shuffle(static_cast<std::size_t>(set.size()));
+    std::iota(shuffle.begin(), shuffle.end(), 0);
+    std::shuffle(shuffle.begin(), shuffle.end(), rng);
+    set.reorder(shuffle);
+
+    CellGrid<Dim, Scalar> grid(dom, dom.min, dom.max, support);
+    grid.build(set.x(), set.id());
+    auto pairs_by_id = [&](const ParticleSet<Dim, Scalar>& s) {
+      NeighborList nl;
+      build_neighbor_list<Dim, Scalar>(grid, s.x(), s.x(), true, nl);
+      std::vector<std::pair<std::int64_t, std::int64_t>> p;
+      for (Index i = 0; i < nl.rows(); ++i)
+        for (Index j : nl.row(i)) p.emplace_back(s.id()[i], s.id()[j]);
+      std::sort(p.begin(), p.end());
+      return p;
+    };
+    const auto before = pairs_by_id(set);
+    const std::vector<Index> order(grid.order().begin(), grid.order().end());
+    // A permutation.
+    std::vector<Index> sorted = order;
+    std::sort(sorted.begin(), sorted.end());
+    bool perm = sorted.size() == std::size_t(set.size());
+    for (std::size_t k = 0; perm && k < sorted.size(); ++k) perm = sorted[k] == Index(k);
+    CHECK(perm);
+    // Non-decreasing Morton code of the cell, ties in increasing index (stable).
+    bool morton_sorted = true;
+    for (std::size_t k = 1; k < order.size(); ++k) {
+      const auto ca = morton_code<Dim>(grid.coord(set.x()[order[k - 1]]));
+      const auto cb = morton_code<Dim>(grid.coord(set.x()[order[k]]));
+      if (ca > cb || (ca == cb && order[k - 1] > order[k])) morton_sorted = false;
+    }
+    CHECK(morton_sorted);
+    set.reorder(order);
+    grid.build(set.x(), set.id());
+    const auto after = pairs_by_id(set);
+    CHECK(before.size() > std::size_t(set.size()));
+    CHECK(before == after);
+    // Each particle's data moved with it.
+    for (Index i = 0; i < set.size(); ++i) CHECK(set[tag][i] == Scalar(set.id()[i]));
+    // After the reorder the order is the identity.
+    bool identity = true;
+    for (std::size_t k = 0; k < grid.order().size(); ++k) identity = identity && grid.order()[k] == Index(k);
+    CHECK(identity);
+  }
+}
+
+/// compute_pair_kernels: W and grad W of the minimum-image x_i - x_j of every listed pair.
+template <int Dim, class Scalar, class Kernel>
+void check_pair_kernels() {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int mask : periodic_masks<Dim>()) {
+    const auto dom = box_domain<Dim, Scalar>(0, 1, mask);
+    const Kernel k(Scalar(0.06));
+    VecList<Dim, Scalar> x(Dim == 2 ? 600 : 1200), xb(300);
+    for (auto& p : x)
+      for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
+    for (auto& p : xb)
+      for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
+    CellGrid<Dim, Scalar> grid(dom, dom.min, dom.max, k.support());
+    for (bool same : {true, false}) {
+      const auto& src = same ? x : xb;
+      grid.build(src);
+      PairTable<Dim, Scalar> t;
+      build_neighbor_list<Dim, Scalar>(grid, src, x, same, t.list);
+      compute_pair_kernels<Dim, Scalar>(k, dom, src, x, t);
+      CHECK(t.w.size() == std::size_t(t.nnz()) && t.grad_w.size() == std::size_t(t.nnz()) && t.nnz() > 0);
+      // Same formula on an independently computed distance: agreement to a few ulps
+      // (min_image may round differently only at exact ties).
+      const double eps = std::numeric_limits<Scalar>::epsilon();
+      double worst = 0;
+      for (Index i = 0; i < t.rows(); ++i)
+        for (Index kk = t.list.begin(i); kk < t.list.end(i); ++kk) {
+          const Index j = t.list.indices[kk];
+          const Vec<Dim, Scalar> d = min_image(dom, x[i], src[j]);
+          const Scalar r = d.norm();
+          const double ew = std::abs(double(t.w[kk]) - double(k.w(r))) / double(k.w(0));
+          const double eg = double((t.grad_w[kk] - k.grad_w(d, r)).norm()) / double(k.dw_over_r(k.h()) * k.h());
+          worst = std::max({worst, ew, eg});
+          // The cached gradient points along x_i - x_j (the minimum image, not the raw difference).
+          if (r > 0) CHECK(t.grad_w[kk].dot(d) <= Scalar(0));
+        }
+      CHECK_MSG(worst <= 8 * eps, "pair kernels differ by " << worst << " (relative to the kernel peak)");
+      CHECK(t.bytes() >= std::size_t(t.nnz()) * (sizeof(Index) + sizeof(Scalar) + sizeof(Vec<Dim, Scalar>)));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("random and clustered sets match brute force") {
+  check_random_and_clustered<2, float>();
+  check_random_and_clustered<2, double>();
+  check_random_and_clustered<3, float>();
+  check_random_and_clustered<3, double>();
+}
+
+TEST_CASE("lattice points on cell faces match brute force") {
+  check_lattice_on_faces<2, float>();
+  check_lattice_on_faces<2, double>();
+  check_lattice_on_faces<3, float>();
+  check_lattice_on_faces<3, double>();
+}
+
+TEST_CASE("face points with random cell sizes and origins") {
+  check_face_points_random_cells<2, float>();
+  check_face_points_random_cells<2, double>();
+  check_face_points_random_cells<3, float>();
+  check_face_points_random_cells<3, double>();
+}
+
+TEST_CASE("particles on the domain edge") {
+  check_domain_edges<2, float>();
+  check_domain_edges<2, double>();
+  check_domain_edges<3, float>();
+  check_domain_edges<3, double>();
+}
+
+TEST_CASE("fluid-boundary lists match brute force") {
+  check_fluid_boundary<2, float>();
+  check_fluid_boundary<2, double>();
+  check_fluid_boundary<3, float>();
+  check_fluid_boundary<3, double>();
+}
+
+TEST_CASE("invalid positions throw InvalidParticle naming the particle") {
+  check_invalid<2, float>();
+  check_invalid<2, double>();
+  check_invalid<3, float>();
+  check_invalid<3, double>();
+}
+
+TEST_CASE("empty and coincident sets") {
+  const auto dom = box_domain<3, double>(0, 1, 7);
+  CellGrid<3, double> grid(dom, dom.min, dom.max, 0.25);
+  VecList<3, double> none;
+  grid.build(none);
+  NeighborList nl;
+  build_neighbor_list<3, double>(grid, none, none, true, nl);
+  CHECK(nl.rows() == 0 && nl.nnz() == 0 && nl.offsets.size() == 1);
+  VecList<3, double> same(20, Vec<3, double>(0.5, 0.5, 0.5));
+  grid.build(same);
+  build_neighbor_list<3, double>(grid, same, same, true, nl);
+  compare<3, double>(nl, brute_force(dom, same, same, true, 0.25), true, "coincident");
+  CHECK(nl.nnz() == 20 * 19);
+}
+
+TEST_CASE("Morton order is a stable permutation and reorder keeps pairs") {
+  check_morton_reorder<2, float>();
+  check_morton_reorder<2, double>();
+  check_morton_reorder<3, float>();
+  check_morton_reorder<3, double>();
+}
+
+TEST_CASE("cached pair kernels match the kernel of the min-image distance") {
+  check_pair_kernels<2, float, CubicSpline<2, float>>();
+  check_pair_kernels<2, double, CubicSpline<2, double>>();
+  check_pair_kernels<3, float, WendlandC2<3, float>>();
+  check_pair_kernels<3, double, WendlandC2<3, double>>();
+  check_pair_kernels<2, double, WendlandC2<2, double>>();
+  check_pair_kernels<3, double, CubicSpline<3, double>>();
+}
