@@ -99,6 +99,17 @@ unisph_target_defaults(unisph_io)
 set_target_properties(unisph_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
 
 # ---------------------------------------------------------------------------------------
+# Library examples (apps/examples/<name>.cpp -> <build>/bin/example_<name>): programs that use
+# the library directly, without a case file.
+file(GLOB UNISPH_EXAMPLE_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/apps/examples/*.cpp")
+foreach(source IN LISTS UNISPH_EXAMPLE_SOURCES)
+  get_filename_component(stem "${source}" NAME_WE)
+  add_executable(example_${stem} "${source}")
+  target_link_libraries(example_${stem} PRIVATE unisph::unisph)
+  unisph_target_defaults(example_${stem})
+  set_target_properties(example_${stem} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+endforeach()
+
 # The `unisph` command-line driver (target unisph_cli, file <build>/bin/unisph)
 file(GLOB UNISPH_CLI_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/apps/unisph/*.cpp")
 if(UNISPH_CLI_SOURCES)

@@ -44,11 +44,11 @@ void write_series(const std::filesystem::path& dir, const char* name, int dim, b
     }
     FrameData frame;
     frame.time = t;
-    frame.set_points(std::span<const Scalar>(x), dim);
-    frame.add_vector("velocity", std::span<const Scalar>(v), dim);
-    frame.add_scalar("density", std::span<const Scalar>(rho));
-    frame.add_scalar("pressure", std::span<const Scalar>(p));
-    frame.add_scalar("id", std::span<const std::int64_t>(id));
+    frame.set_points(x, dim);
+    frame.add_vector("velocity", v, dim);
+    frame.add_scalar("density", rho);
+    frame.add_scalar("pressure", p);
+    frame.add_scalar("id", id);
     vtk.write(frame);
     h5.write(frame);
   }

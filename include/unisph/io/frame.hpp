@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <ranges>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -26,11 +27,13 @@ constexpr std::size_t size_of(ScalarType type) {
 /// The ScalarType of a C++ element type (float, double, int32_t, int64_t).
 template <class T>
 constexpr ScalarType scalar_type_of() {
+  static_assert(std::is_same_v<T, float> || std::is_same_v<T, double> ||
+                    std::is_same_v<T, std::int32_t> || std::is_same_v<T, std::int64_t>,
+                "frame arrays hold float, double, int32_t or int64_t");
   if constexpr (std::is_same_v<T, float>) return ScalarType::float32;
   else if constexpr (std::is_same_v<T, double>) return ScalarType::float64;
   else if constexpr (std::is_same_v<T, std::int32_t>) return ScalarType::int32;
-  else if constexpr (std::is_same_v<T, std::int64_t>) return ScalarType::int64;
-  else static_assert(sizeof(T) == 0, "frame arrays hold float, double, int32_t or int64_t");
+  else return ScalarType::int64;
 }
 
 /// One named point array: n tuples of `components` values, interleaved (x, y[, z] for vectors).
@@ -48,13 +51,19 @@ struct PointsView {
   const void* data = nullptr;
 };
 
-/// One frame. It does not own data: every span handed to it must outlive the write() call.
+/// A contiguous range of values a frame may point into: a std::span, or a container passed as
+/// an lvalue such as std::vector (a temporary container would dangle, so it does not compile).
+template <class R>
+concept FrameSource = std::ranges::contiguous_range<R> && std::ranges::sized_range<R> &&
+                      (std::is_lvalue_reference_v<R> || std::ranges::borrowed_range<R>);
+
+/// One frame. It does not own data: everything handed to it must outlive the write() call.
 ///
 ///     FrameData f;
 ///     f.time = t;
-///     f.set_points(std::span<const double>(x_flat), 2);   // sets n
-///     f.add_vector("velocity", std::span<const double>(v_flat), 2);
-///     f.add_scalar("id", std::span<const std::int64_t>(id));
+///     f.set_points(x_flat, 2);                 // n * 2 interleaved values; sets n
+///     f.add_vector("velocity", v_flat, 2);
+///     f.add_scalar("id", id);                  // std::vector<std::int64_t>, or a std::span
 ///     writer.write(f);
 struct FrameData {
   double time = 0.0;       ///< simulation time of the frame
@@ -62,32 +71,38 @@ struct FrameData {
   PointsView points;       ///< positions (required)
   std::vector<ArrayView> arrays;
 
-  /// Sets the positions from `xyz` (n * components values) and sets n accordingly.
-  template <class T>
-  void set_points(std::span<const T> xyz, int components) {
+  /// Sets the positions from `xyz` (n * components float or double values), and n.
+  template <FrameSource R>
+  void set_points(R&& xyz, int components) {
+    using T = std::remove_cv_t<std::ranges::range_value_t<R>>;
     static_assert(std::is_floating_point_v<T>, "positions are float or double");
+    const std::size_t size = std::ranges::size(xyz);
     if (components != 2 && components != 3)
       throw IoError("frame positions: " + std::to_string(components) + " components; valid: 2, 3");
-    if (xyz.size() % static_cast<std::size_t>(components) != 0)
-      throw IoError("frame positions: " + std::to_string(xyz.size()) +
-                    " values is not a multiple of " + std::to_string(components));
-    n = xyz.size() / static_cast<std::size_t>(components);
-    points = PointsView{scalar_type_of<T>(), components, xyz.data()};
+    if (size % static_cast<std::size_t>(components) != 0)
+      throw IoError("frame positions: " + std::to_string(size) + " values is not a multiple of " +
+                    std::to_string(components));
+    n = size / static_cast<std::size_t>(components);
+    points = PointsView{scalar_type_of<T>(), components, std::ranges::data(xyz)};
   }
 
-  /// Adds a scalar array of n values.
-  template <class T>
-  void add_scalar(std::string name, std::span<const T> values) {
-    add_array(std::move(name), scalar_type_of<T>(), 1, values.data(), values.size());
+  /// Adds a scalar array of n values (float, double, int32_t or int64_t).
+  template <FrameSource R>
+  void add_scalar(std::string name, R&& values) {
+    using T = std::remove_cv_t<std::ranges::range_value_t<R>>;
+    add_array(std::move(name), scalar_type_of<T>(), 1, std::ranges::data(values),
+              std::ranges::size(values));
   }
 
   /// Adds a vector array of n tuples of `components` (2 or 3) interleaved values.
-  template <class T>
-  void add_vector(std::string name, std::span<const T> xyz, int components) {
+  template <FrameSource R>
+  void add_vector(std::string name, R&& xyz, int components) {
+    using T = std::remove_cv_t<std::ranges::range_value_t<R>>;
     if (components != 2 && components != 3)
       throw IoError("frame array '" + name + "': " + std::to_string(components) +
                     " components; valid: 2, 3");
-    add_array(std::move(name), scalar_type_of<T>(), components, xyz.data(), xyz.size());
+    add_array(std::move(name), scalar_type_of<T>(), components, std::ranges::data(xyz),
+              std::ranges::size(xyz));
   }
 
   /// Checks what the writers rely on: positions set with 2 or 3 components, every array has

@@ -149,6 +149,40 @@ class CellGrid {
     return Scalar(1) + Scalar(16) * std::numeric_limits<Scalar>::epsilon() * Scalar(cells + 4);
   }
 
+  static constexpr int stencil = Dim == 2 ? 9 : 27;
+  using Stencil = std::array<Index, stencil>;
+
+  /// Morton ranks of the (up to 3^Dim) cells around c, ascending; returns their count.
+  int neighbor_ranks(const Coord& c, Stencil& ranks) const {
+    int count = 0;
+    for (int k = 0; k < stencil; ++k) {
+      Coord q;
+      bool inside = true;
+      int code = k;
+      for (int a = 0; a < Dim; ++a) {
+        q[a] = c[a] + (code % 3) - 1;
+        code /= 3;
+        if (q[a] < 0 || q[a] >= dims_[a]) {
+          if (!domain_.periodic[a]) { inside = false; break; }
+          q[a] = (q[a] + dims_[a]) % dims_[a];
+        }
+      }
+      if (inside) ranks[static_cast<std::size_t>(count++)] = rank_[static_cast<std::size_t>(linear_of(q))];
+    }
+    std::sort(ranks.begin(), ranks.begin() + count);
+    return count;
+  }
+
+  /// Calls f(j) for the particles of the given cells, in the given order: with ranks from
+  /// neighbor_ranks and particles stored in cell order, j comes in ascending order.
+  template <class F>
+  void for_each_in_cells(const Stencil& ranks, int count, F&& f) const {
+    for (int k = 0; k < count; ++k) {
+      const auto r = static_cast<std::size_t>(ranks[static_cast<std::size_t>(k)]);
+      for (Index s = cell_start_[r]; s < cell_start_[r + 1]; ++s) f(sorted_[static_cast<std::size_t>(s)]);
+    }
+  }
+
   std::size_t bytes() const {
     return (rank_.capacity() + cell_start_.capacity() + fill_.capacity() + cell_of_.capacity() + sorted_.capacity()) * sizeof(Index);
   }

@@ -62,7 +62,7 @@ struct SolverConfig {
   SurfaceTensionModel surface_tension = SurfaceTensionModel::none;
   double surface_tension_coefficient = 0;
 
-  int reorder_every = 25;  ///< Morton reorder of the fluid every N neighbour searches (0 = never)
+  int reorder_every = 1;  ///< Morton reorder of the fluid every N neighbour searches (0 = never)
 };
 
 struct SolveStats {

@@ -12,6 +12,7 @@
 
 #include "unisph/neighbor/cell_grid.hpp"
 #include "unisph/neighbor/neighbor_search.hpp"
+#include "unisph/neighbor/pair_builder.hpp"
 #include "unisph/solver/config.hpp"
 #include "unisph/solver/jacobi.hpp"
 #include "unisph/solver/scene.hpp"
@@ -54,6 +55,24 @@ class IncompressibleSolver {
   double density_error() const;
   /// Bytes held by particle fields, neighbour tables, grids and scratch.
   std::size_t bytes() const;
+  /// Non-pressure acceleration a_np of the last step (gravity, viscosity, surface tension).
+  std::span<const VecT> acceleration() const { return a_; }
+  /// PPE diagonal a_ii of the last solve (0 for particles given zero pressure).
+  std::span<const Scalar> diagonal() const { return a_ii_; }
+  /// Fluid neighbours of the current state per particle.
+  Index neighbor_count(Index i) const { return ff_.list.end(i) - ff_.list.begin(i); }
+  /// Calls f(j, r) for every fluid particle j within the kernel support of point x (current
+  /// positions; minimum image on periodic axes). For probes.
+  template <class F>
+  void for_each_fluid_near(const VecT& x, F&& f) const {
+    const auto xs = scene_.fluid.x();
+    const Scalar r2max = kernel_.support() * kernel_.support();
+    fluid_grid_.for_each_candidate(fluid_grid_.coord(x), [&](Index j) {
+      const VecT d = scene_.domain.delta(x, xs[j]);
+      const Scalar r2 = d.squaredNorm();
+      if (r2 < r2max) f(j, std::sqrt(r2));
+    });
+  }
   const PairTable<Dim, Scalar>& fluid_pairs() const { return ff_; }
   const PairTable<Dim, Scalar>& wall_pairs() const { return fb_; }
 
@@ -75,6 +94,8 @@ class IncompressibleSolver {
   std::vector<FieldHandle<Scalar>> p_solve_;
   CellGrid<Dim, Scalar> fluid_grid_, wall_grid_;
   PairTable<Dim, Scalar> ff_, fb_;
+  PairBuilder<Dim, Scalar> ff_builder_, fb_builder_;
+  std::vector<Index> order_;
   bool has_walls_ = false, moving_walls_ = false, valid_ = false;
   std::int64_t searches_ = 0;
   // Scratch, sized to the fluid count.
@@ -130,6 +151,10 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
   has_walls_ = scene_.boundary.size() > 0;
   moving_walls_ = scene_.has_moving_walls();
   if (has_walls_) {
+    // Wall samples are static: put them in cell order once, so wall rows need no sort.
+    wall_grid_.build(scene_.boundary.x(), scene_.boundary.id());
+    order_.assign(wall_grid_.order().begin(), wall_grid_.order().end());
+    scene_.boundary.reorder(order_);
     wall_grid_.build(scene_.boundary.x(), scene_.boundary.id());
     const auto vol = scene_.boundary[scene_.wall_volume];
     psi_.resize(vol.size());
@@ -157,18 +182,19 @@ template <int Dim, class Scalar, class Kernel>
 void IncompressibleSolver<Dim, Scalar, Kernel>::rebuild() {
   const auto t0 = Clock::now();
   auto& f = scene_.fluid;
-  if (cfg_.reorder_every > 0 && searches_ % cfg_.reorder_every == 0) {
+  // A Morton reorder right before the search puts the particles in cell order, which makes
+  // the rows come out ascending without a sort (PairBuilder) and keeps neighbours close in memory.
+  const bool reorder = cfg_.reorder_every > 0 && searches_ % cfg_.reorder_every == 0;
+  if (reorder) {
     fluid_grid_.build(f.x(), f.id());
-    std::vector<Index> order(fluid_grid_.order().begin(), fluid_grid_.order().end());
-    f.reorder(order);
+    order_.assign(fluid_grid_.order().begin(), fluid_grid_.order().end());
+    f.reorder(order_);
   }
   fluid_grid_.build(f.x(), f.id());
-  build_neighbor_list<Dim, Scalar>(fluid_grid_, f.x(), f.x(), true, ff_.list);
-  compute_pair_kernels<Dim, Scalar>(kernel_, scene_.domain, f.x(), f.x(), ff_);
-  if (has_walls_) {
-    build_neighbor_list<Dim, Scalar>(wall_grid_, scene_.boundary.x(), f.x(), false, fb_.list);
-    compute_pair_kernels<Dim, Scalar>(kernel_, scene_.domain, scene_.boundary.x(), f.x(), fb_);
-  }
+  ff_builder_.build(fluid_grid_, kernel_, std::span<const VecT>(f.x()), std::span<const VecT>(f.x()), true, reorder, ff_);
+  if (has_walls_)
+    fb_builder_.build(wall_grid_, kernel_, std::span<const VecT>(scene_.boundary.x()), std::span<const VecT>(f.x()), false,
+                      true, fb_);
   const auto t1 = Clock::now();
   const BoundaryView<Dim, Scalar> w = wall_view();
   compute_density<Dim, Scalar>(ff_, w, f[scene_.mass], kernel_.w(0), f[rho_]);

@@ -31,7 +31,7 @@ struct Scene {
   ParticleSet<Dim, Scalar> fluid;
   ParticleSet<Dim, Scalar> boundary;
   FieldHandle<Scalar> mass = fluid.add_scalar("mass", "kg", role_reorder | role_checkpoint);
-  FieldHandle<Scalar> wall_volume = boundary.add_scalar("volume", "m^d", role_output | role_checkpoint);
+  FieldHandle<Scalar> wall_volume = boundary.add_scalar("volume", "m^d", role_output | role_reorder | role_checkpoint);
 
   Scene() = default;
   Scene(const Domain<Dim, Scalar>& d, Scalar spacing, Scalar smoothing_length, Scalar rest_density)
