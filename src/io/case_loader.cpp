@@ -416,9 +416,10 @@ void read_case(const toml::value& root, Case& c, Diagnostics& d) {
   r.check_keys(fluid, {"rest_density", "viscosity", "surface_tension"});
   r.number(fluid, "rest_density", c.fluid.rest_density);
   const Node visc = r.table(fluid, "viscosity");
-  r.check_keys(visc, {"model", "value"});
+  r.check_keys(visc, {"model", "value", "no_slip"});
   r.choice(visc, "model", words(viscosity_model_names), c.fluid.viscosity.model);
   r.number(visc, "value", c.fluid.viscosity.value);
+  r.boolean(visc, "no_slip", c.fluid.viscosity.no_slip);
   const Node tension = r.table(fluid, "surface_tension");
   r.check_keys(tension, {"model", "coefficient"});
   r.choice(tension, "model", words(surface_tension_model_names), c.fluid.surface_tension.model);
@@ -447,7 +448,8 @@ void read_case(const toml::value& root, Case& c, Diagnostics& d) {
 
   const Node solver = r.table(top, "solver");
   r.check_keys(solver, {"method", "omega", "tolerance", "divergence_tolerance", "max_iterations",
-                        "min_iterations", "alpha", "warm_start", "boundary_pressure_gamma"});
+                        "min_iterations", "alpha", "warm_start", "boundary_pressure_gamma",
+                        "clamp_pressure"});
   r.choice(solver, "method", words(method_names), c.solver.method);
   r.number(solver, "omega", c.solver.omega);
   r.number(solver, "tolerance", c.solver.tolerance);
@@ -457,6 +459,7 @@ void read_case(const toml::value& root, Case& c, Diagnostics& d) {
   r.number(solver, "alpha", c.solver.alpha);
   r.number(solver, "warm_start", c.solver.warm_start);
   r.number(solver, "boundary_pressure_gamma", c.solver.boundary_pressure_gamma);
+  r.boolean(solver, "clamp_pressure", c.solver.clamp_pressure);
 
   const Node time = r.table(top, "time");
   r.check_keys(time, {"end", "cfl", "dt_min", "dt_max", "dt_fixed"});

@@ -73,6 +73,8 @@ void check_fluid(Checker& k) {
                                         "valid models: laplacian, xsph");
     else if (f.viscosity.model == ViscosityModel::laplacian) k.positive(key, v);
     else if (f.viscosity.model == ViscosityModel::xsph) k.in(key, v, 0.0, 1.0, true, false);
+    if (f.viscosity.no_slip && f.viscosity.model != ViscosityModel::laplacian)
+      k.d.error("fluid.viscosity.no_slip", "needs fluid.viscosity.model = \"laplacian\"");
   }
   if (!k.d.bad("fluid.surface_tension")) {
     const double g = f.surface_tension.coefficient;

@@ -87,6 +87,7 @@ std::string to_toml(const Case& c) {
   w.header("[fluid.viscosity]");
   w.string("model", to_string(c.fluid.viscosity.model));
   w.number("value", c.fluid.viscosity.value);
+  w.boolean("no_slip", c.fluid.viscosity.no_slip);
   w.header("[fluid.surface_tension]");
   w.string("model", to_string(c.fluid.surface_tension.model));
   w.number("coefficient", c.fluid.surface_tension.coefficient);
@@ -111,6 +112,7 @@ std::string to_toml(const Case& c) {
   if (c.solver.method == Method::iisph_ric) w.number("alpha", c.solver.alpha);
   w.number("warm_start", c.solver.warm_start);
   w.number("boundary_pressure_gamma", c.solver.boundary_pressure_gamma);
+  w.boolean("clamp_pressure", c.solver.clamp_pressure);
 
   w.header("[time]");
   w.number("end", c.time.end);

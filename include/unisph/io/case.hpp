@@ -108,6 +108,7 @@ constexpr double default_h_over_dx(KernelType k) { return k == KernelType::cubic
 struct Viscosity {
   ViscosityModel model = ViscosityModel::none;
   double value = 0.0;  ///< laplacian: kinematic viscosity nu [m^2/s]; xsph: epsilon [-]
+  bool no_slip = false;  ///< laplacian: the viscous term also acts against the wall samples (no-slip walls)
   bool operator==(const Viscosity&) const = default;
 };
 
@@ -188,9 +189,10 @@ struct Solver {
   double divergence_tolerance = 1e-3;  ///< dfsph: (0, 0.1]; resolved: defaults to tolerance
   int max_iterations = 100;            ///< >= 2, >= min_iterations
   int min_iterations = 2;              ///< >= 1
-  double alpha = 0.01;                 ///< iisph-ric: relaxation factor, [0, 1]
+  double alpha = 0.2;                  ///< iisph-ric: relaxation factor, [0, 1] (density error ~ tolerance/alpha)
   double warm_start = 0.5;             ///< p^0 = warm_start * p(previous step), [0, 1]
-  double boundary_pressure_gamma = 1.0;  ///< gamma of the boundary pressure term, [0, 2]
+  double boundary_pressure_gamma = 2.0;  ///< gamma of the boundary pressure term, [0, 2]; 2 = mirrored p_b = p_i
+  bool clamp_pressure = true;            ///< p >= 0; false for closed or periodic boxes without a free surface
   bool operator==(const Solver&) const = default;
 };
 

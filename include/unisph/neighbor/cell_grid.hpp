@@ -150,10 +150,16 @@ class CellGrid {
   }
 
   static constexpr int stencil = Dim == 2 ? 9 : 27;
-  using Stencil = std::array<Index, stencil>;
+  /// The cells around one cell, in ascending Morton rank: their ranks and offsets (-1, 0, 1 per axis).
+  struct Stencil {
+    std::array<Index, stencil> rank;
+    std::array<unsigned char, stencil> code;  ///< base-3 digits: offset + 1 per axis
+    int count = 0;
+  };
 
-  /// Morton ranks of the (up to 3^Dim) cells around c, ascending; returns their count.
-  int neighbor_ranks(const Coord& c, Stencil& ranks) const {
+  /// The (up to 3^Dim) cells around c, ascending by Morton rank.
+  void neighbor_cells(const Coord& c, Stencil& st) const {
+    std::array<std::pair<Index, int>, stencil> cells;
     int count = 0;
     for (int k = 0; k < stencil; ++k) {
       Coord q;
@@ -167,18 +173,40 @@ class CellGrid {
           q[a] = (q[a] + dims_[a]) % dims_[a];
         }
       }
-      if (inside) ranks[static_cast<std::size_t>(count++)] = rank_[static_cast<std::size_t>(linear_of(q))];
+      if (inside) cells[static_cast<std::size_t>(count++)] = {rank_[static_cast<std::size_t>(linear_of(q))], k};
     }
-    std::sort(ranks.begin(), ranks.begin() + count);
-    return count;
+    std::sort(cells.begin(), cells.begin() + count);
+    st.count = count;
+    for (int n = 0; n < count; ++n) {
+      st.rank[static_cast<std::size_t>(n)] = cells[static_cast<std::size_t>(n)].first;
+      st.code[static_cast<std::size_t>(n)] = static_cast<unsigned char>(cells[static_cast<std::size_t>(n)].second);
+    }
   }
 
-  /// Calls f(j) for the particles of the given cells, in the given order: with ranks from
-  /// neighbor_ranks and particles stored in cell order, j comes in ascending order.
+  /// Calls f(j) for the particles of the stencil cells that can hold a point within `reach` of
+  /// x (cells whose box is farther are skipped), in stencil order: with particles stored in cell
+  /// order, j comes in ascending order. c is x's cell.
   template <class F>
-  void for_each_in_cells(const Stencil& ranks, int count, F&& f) const {
-    for (int k = 0; k < count; ++k) {
-      const auto r = static_cast<std::size_t>(ranks[static_cast<std::size_t>(k)]);
+  void for_each_in_cells(const Stencil& st, const Coord& c, const VecT& x, Scalar reach, F&& f) const {
+    // Distance from x to the lower and upper face of its own cell, per axis.
+    VecT lo, hi;
+    for (int a = 0; a < Dim; ++a) {
+      lo[a] = x[a] - (origin_[a] + Scalar(c[a]) * cell_[a]);
+      lo[a] = std::clamp(lo[a], Scalar(0), cell_[a]);
+      hi[a] = cell_[a] - lo[a];
+    }
+    const Scalar reach2 = reach * reach;
+    for (int k = 0; k < st.count; ++k) {
+      Scalar d2 = 0;
+      int code = st.code[static_cast<std::size_t>(k)];
+      for (int a = 0; a < Dim; ++a) {
+        const int o = code % 3 - 1;
+        code /= 3;
+        const Scalar d = o < 0 ? lo[a] : (o > 0 ? hi[a] : Scalar(0));
+        d2 += d * d;
+      }
+      if (d2 >= reach2) continue;
+      const auto r = static_cast<std::size_t>(st.rank[static_cast<std::size_t>(k)]);
       for (Index s = cell_start_[r]; s < cell_start_[r + 1]; ++s) f(sorted_[static_cast<std::size_t>(s)]);
     }
   }

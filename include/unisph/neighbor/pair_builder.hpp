@@ -44,17 +44,18 @@ class PairBuilder {
       buf.clear();
       const Index end = std::min(n, (bk + 1) * block);
       typename CellGrid<Dim, Scalar>::Coord last{};
-      typename CellGrid<Dim, Scalar>::Stencil ranks{};
-      int count = -1;
+      typename CellGrid<Dim, Scalar>::Stencil stencil;
+      bool have = false;
       for (Index i = bk * block; i < end; ++i) {
         const VecT xi = targets[static_cast<std::size_t>(i)];
         const std::size_t row_begin = buf.j.size();
         const auto c = grid.coord(xi);
-        if (count < 0 || c != last) {  // particles in cell order share their stencil
-          count = grid.neighbor_ranks(c, ranks);
+        if (!have || c != last) {  // particles in cell order share their stencil
+          grid.neighbor_cells(c, stencil);
           last = c;
+          have = true;
         }
-        grid.for_each_in_cells(ranks, count, [&](Index j) {
+        grid.for_each_in_cells(stencil, c, xi, grid.support(), [&](Index j) {
           if (same_set && j == i) return;
           const VecT d = periodic ? dom.delta(xi, sources[static_cast<std::size_t>(j)])
                                   : VecT(xi - sources[static_cast<std::size_t>(j)]);

@@ -44,6 +44,7 @@ struct SolverConfig {
   int max_iterations = 100;
   int min_iterations = 2;
   double warm_start = 0.5;             ///< p^0 = warm_start * previous solution
+  bool clamp_pressure = true;          ///< p >= 0 (method.md §2); false for scenes without a free surface
   double boundary_gamma = 2.0;         ///< gamma of the boundary pressure term (method.md §2): 2 = p_b = p_i
   bool wall_hydrostatic = true;        ///< extrapolate the mirrored wall pressure hydrostatically
 

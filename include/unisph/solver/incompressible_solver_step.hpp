@@ -75,7 +75,7 @@ SolveStats IncompressibleSolver<Dim, Scalar, Kernel>::pressure_solve(std::size_t
   sys.a_p = a_p_;
   const Source& src = cfg_.solves[k];
   JacobiControl ctl{cfg_.omega, is_divergence(src) ? cfg_.divergence_tolerance : cfg_.tolerance, cfg_.min_iterations,
-                    cfg_.max_iterations, cfg_.warm_start};
+                    cfg_.max_iterations, cfg_.warm_start, cfg_.clamp_pressure};
   const auto p = f[p_solve_[k]];
   const SolveStats st = std::visit([&](const auto& policy) { return relaxed_jacobi<Dim, Scalar>(policy, sys, ctl, p); }, src);
   auto v = f.v();

@@ -27,6 +27,7 @@ struct JacobiControl {
   double omega = 0.5, tolerance = 1e-3;
   int min_iterations = 2, max_iterations = 100;
   double warm_start = 0.5;
+  bool clamp = true;  ///< p >= 0 (free surfaces); off for closed or periodic boxes
 };
 
 /// Solves A p = s with relaxed Jacobi, p_i <- max(0, p_i + omega (s_i - (A p)_i) / a_ii).
@@ -63,7 +64,7 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
   const Scalar aii_min = Scalar(1e-6) * aii_max;
   parallel_for(n, [&](Index i) {
     const bool active = -sys.a_ii[i] > aii_min;
-    p[i] = active ? std::max(Scalar(0), warm * p[i]) : Scalar(0);
+    p[i] = active ? (ctl.clamp ? std::max(Scalar(0), warm * p[i]) : warm * p[i]) : Scalar(0);
     if (!active) sys.a_ii[i] = 0;  // marks the particle as inactive below
   });
 
@@ -85,7 +86,7 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
       sys.residual[i] = resid;
       // A particle under pressure must meet its target both ways; a free one (p = 0) only
       // must not be compressed: its deficit cannot be corrected and counts zero.
-      return p[i] > Scalar(0) ? std::abs(resid) : std::max(Scalar(0), -resid);
+      return (p[i] > Scalar(0) || !ctl.clamp) ? std::abs(resid) : std::max(Scalar(0), -resid);
     });
     st.iterations = k + 1;
     st.error = err_sum * inv_n_rho0;
@@ -94,7 +95,10 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
       break;
     }
     parallel_for(n, [&](Index i) {
-      if (sys.a_ii[i] != Scalar(0)) p[i] = std::max(Scalar(0), p[i] + omega * sys.residual[i] / sys.a_ii[i]);
+      if (sys.a_ii[i] != Scalar(0)) {
+        const Scalar q = p[i] + omega * sys.residual[i] / sys.a_ii[i];
+        p[i] = ctl.clamp ? std::max(Scalar(0), q) : q;
+      }
       update_p_rho2(i);
     });
   }
