@@ -99,8 +99,8 @@ class IncompressibleSolver {
   bool has_walls_ = false, moving_walls_ = false, valid_ = false;
   std::int64_t searches_ = 0;
   // Scratch, sized to the fluid count.
-  std::vector<VecT> a_, a_p_, wall_grad_, normals_;
-  std::vector<Scalar> drho_, source_, a_ii_, p_rho2_, residual_;
+  std::vector<VecT> a_, a_p_, wall_grad_, normals_, grad_sum_, m_a_;
+  std::vector<Scalar> drho_, source_, a_ii_, p_rho2_, residual_, q_;
   std::vector<Scalar> psi_;  // Psi_b = rho0 V_b of the boundary samples
   double t_ = 0;
   StepStats last_;
@@ -147,6 +147,9 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
   a_ii_.resize(n);
   p_rho2_.resize(n);
   residual_.resize(n);
+  q_.resize(n);
+  grad_sum_.resize(n);
+  m_a_.resize(n);
   if (cfg_.surface_tension != SurfaceTensionModel::none) normals_.resize(n);
   has_walls_ = scene_.boundary.size() > 0;
   moving_walls_ = scene_.has_moving_walls();

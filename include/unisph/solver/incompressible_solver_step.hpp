@@ -73,6 +73,9 @@ SolveStats IncompressibleSolver<Dim, Scalar, Kernel>::pressure_solve(std::size_t
   sys.p_rho2 = p_rho2_;
   sys.residual = residual_;
   sys.a_p = a_p_;
+  sys.grad_sum = grad_sum_;
+  sys.m_a = m_a_;
+  sys.q = q_;
   const Source& src = cfg_.solves[k];
   JacobiControl ctl{cfg_.omega, is_divergence(src) ? cfg_.divergence_tolerance : cfg_.tolerance, cfg_.min_iterations,
                     cfg_.max_iterations, cfg_.warm_start, cfg_.clamp_pressure};
@@ -197,8 +200,9 @@ template <int Dim, class Scalar, class Kernel>
 std::size_t IncompressibleSolver<Dim, Scalar, Kernel>::bytes() const {
   std::size_t b = scene_.fluid.bytes() + scene_.boundary.bytes() + ff_.bytes() + fb_.bytes() + fluid_grid_.bytes() +
                   wall_grid_.bytes();
-  b += (a_.capacity() + a_p_.capacity() + wall_grad_.capacity() + normals_.capacity()) * sizeof(VecT);
-  b += (drho_.capacity() + source_.capacity() + a_ii_.capacity() + p_rho2_.capacity() + residual_.capacity() +
+  b += (a_.capacity() + a_p_.capacity() + wall_grad_.capacity() + normals_.capacity() + grad_sum_.capacity() +
+        m_a_.capacity()) * sizeof(VecT);
+  b += (drho_.capacity() + source_.capacity() + a_ii_.capacity() + p_rho2_.capacity() + residual_.capacity() + q_.capacity() +
         psi_.capacity()) * sizeof(Scalar);
   return b;
 }

@@ -21,6 +21,9 @@ struct JacobiSystem {
   // scratch
   std::span<Scalar> source, a_ii, p_rho2, residual;
   std::span<Vec<Dim, Scalar>> a_p;
+  std::span<Vec<Dim, Scalar>> grad_sum;  ///< scratch: G_i = sum_j m_j gradW_ij
+  std::span<Vec<Dim, Scalar>> m_a;       ///< scratch: m_i a_i^p
+  std::span<Scalar> q;                   ///< scratch: m_i p_i / rho_i^2
 };
 
 struct JacobiControl {
@@ -54,11 +57,11 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
   st.name = Policy::name;
   if (n == 0) return st;
 
-  // Source and diagonal; the reference |a_ii| scales the threshold below which a particle
-  // (isolated, spray) is given zero pressure.
+  // Source, diagonal and G_i = sum_j m_j gradW_ij (fixed during the solve). The reference
+  // |a_ii| scales the threshold below which a particle (isolated, spray) gets zero pressure.
   const Scalar aii_max = parallel_max<Scalar>(n, Scalar(0), [&](Index i) {
     sys.source[i] = policy(ctx, i);
-    sys.a_ii[i] = ppe_diagonal_row(i, ff, sys.wall_grad[i], sys.m, sys.rho, dt2, sys.gamma);
+    sys.a_ii[i] = ppe_diagonal_row(i, ff, sys.wall_grad[i], sys.m, sys.rho, dt2, sys.gamma, &sys.grad_sum[i]);
     return -sys.a_ii[i];
   });
   const Scalar aii_min = Scalar(1e-6) * aii_max;
@@ -68,11 +71,22 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
     if (!active) sys.a_ii[i] = 0;  // marks the particle as inactive below
   });
 
+  // The two neighbour passes of A p, rearranged so that each pair reads one value of j:
+  //   a_i    = -(p_i/rho_i^2) (G_i + gamma g_i) - sum_j q_j gradW_ij,   q_j = m_j p_j/rho_j^2
+  //   (Ap)_i = dt^2 [ a_i.(G_i + g_i) - sum_j (m_j a_j).gradW_ij ]
+  // (the same operator as pressure_acceleration_row / ppe_product_row, g_i the wall sum).
   const double inv_n_rho0 = 1.0 / (double(n) * double(sys.rho0));
-  auto update_p_rho2 = [&](Index i) { sys.p_rho2[i] = p[i] / (sys.rho[i] * sys.rho[i]); };
+  auto update_p_rho2 = [&](Index i) {
+    const Scalar pr2 = p[i] / (sys.rho[i] * sys.rho[i]);
+    sys.p_rho2[i] = pr2;
+    sys.q[i] = sys.m[i] * pr2;
+  };
   auto pressure_pass = [&] {
     parallel_for(n, [&](Index i) {
-      sys.a_p[i] = pressure_acceleration_row(i, ff, sys.wall_grad[i], sys.m, std::span<const Scalar>(sys.p_rho2), sys.gamma);
+      Vec<Dim, Scalar> a = -sys.p_rho2[i] * (sys.grad_sum[i] + sys.gamma * sys.wall_grad[i]);
+      for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) a -= sys.q[ff.list.indices[k]] * ff.grad_w[k];
+      sys.a_p[i] = a;
+      sys.m_a[i] = sys.m[i] * a;
     });
   };
   parallel_for(n, update_p_rho2);
@@ -81,8 +95,9 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
     pressure_pass();
     // Residual s - A p^k and the error of p^k.
     const double err_sum = parallel_sum<double>(n, [&](Index i) -> double {
-      const Scalar ap = ppe_product_row(i, ff, sys.wall_grad[i], sys.m, std::span<const Vec<Dim, Scalar>>(sys.a_p), dt2);
-      const Scalar resid = sys.source[i] - ap;
+      Scalar sum = sys.a_p[i].dot(sys.grad_sum[i] + sys.wall_grad[i]);
+      for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) sum -= sys.m_a[ff.list.indices[k]].dot(ff.grad_w[k]);
+      const Scalar resid = sys.source[i] - dt2 * sum;
       sys.residual[i] = resid;
       // A particle under pressure must meet its target both ways; a free one (p = 0) only
       // must not be compressed: its deficit cannot be corrected and counts zero.

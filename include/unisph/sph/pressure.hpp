@@ -88,9 +88,11 @@ inline Scalar ppe_product_row(Index i, const PairTable<Dim, Scalar>& ff, const V
 /// Diagonal of A (Ihmsen et al. 2014, eqs. 8-9, with the boundary terms of method.md §2):
 ///   d_ii = -dt^2/rho_i^2 (sum_j m_j gradW_ij + gamma sum_b Psi_b gradW_ib)
 ///   a_ii = sum_j m_j (d_ii - d_ji).gradW_ij + sum_b Psi_b d_ii.gradW_ib,  d_ji = dt^2 m_i/rho_i^2 gradW_ij
+/// `grad_sum_out`, when given, receives sum_j m_j gradW_ij (computed on the way).
 template <int Dim, class Scalar>
 inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const Vec<Dim, Scalar>& sum_b,
-                               std::span<const Scalar> m, std::span<const Scalar> rho, Scalar dt2, Scalar gamma) {
+                               std::span<const Scalar> m, std::span<const Scalar> rho, Scalar dt2, Scalar gamma,
+                               Vec<Dim, Scalar>* grad_sum_out = nullptr) {
   const Scalar inv_rho2 = Scalar(1) / (rho[i] * rho[i]);
   Vec<Dim, Scalar> sum_f = Vec<Dim, Scalar>::Zero();
   Scalar sum_sq = 0;
@@ -99,6 +101,7 @@ inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const 
     sum_f += m[j] * ff.grad_w[k];
     sum_sq += m[j] * ff.grad_w[k].squaredNorm();
   }
+  if (grad_sum_out) *grad_sum_out = sum_f;
   const Vec<Dim, Scalar> d_ii = (-dt2 * inv_rho2) * (sum_f + gamma * sum_b);
   return d_ii.dot(sum_f + sum_b) - dt2 * m[i] * inv_rho2 * sum_sq;
 }
