@@ -15,18 +15,20 @@ out_dir=out/dam_break_2d
 if [[ -x $cli && -f $case_file ]]; then
   "$cli" run "$case_file" -o "$out_dir"
   echo
-  echo "Frames written under $root/$out_dir/"
+  echo "Frames written under $root/$out_dir/ (run log: $out_dir/log.txt, totals: $out_dir/summary.json)"
   pvd=$out_dir/frames.pvd
-  if [[ ! -f $pvd ]]; then
-    pvd=$(find "$out_dir" -name '*.pvd' -print -quit 2>/dev/null || true)
+  if [[ -f $pvd ]]; then
+    echo "Open them in ParaView, from $root:"
+    echo "  paraview $pvd"
+    echo "or start ParaView, File > Open, choose $root/$pvd, press Apply, then Play (the green"
+    echo "arrow) to step through time; colour by 'velocity' or 'pressure', and the 'Point Gaussian'"
+    echo "representation draws the particles as discs."
+    if ! command -v paraview >/dev/null 2>&1; then
+      echo "(ParaView is not installed here: sudo apt-get install paraview)"
+    fi
   fi
-  if [[ -n $pvd && -f $pvd ]]; then
-    echo "Open them in ParaView:  paraview \"$root/$pvd\""
-    echo "  (File > Open, choose $(basename "$pvd"), Apply, then press Play to step through time)"
-  fi
-  xmf=$(find "$out_dir" -name '*.xmf' -print -quit 2>/dev/null || true)
-  if [[ -n $xmf ]]; then
-    echo "HDF5 frames:            paraview \"$root/$xmf\"  (XDMF reader)"
+  if [[ -f $out_dir/frames.xmf ]]; then
+    echo "HDF5 frames: paraview $out_dir/frames.xmf  (XDMF reader)"
   fi
   exit 0
 fi

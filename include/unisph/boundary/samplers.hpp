@@ -7,6 +7,8 @@
 #include <functional>
 #include <vector>
 
+#include <Eigen/Geometry>  // cross product of the plane tangents
+
 #include "unisph/core/types.hpp"
 #include "unisph/util/errors.hpp"
 
@@ -58,7 +60,11 @@ std::vector<Vec<Dim, Scalar>> sample_box(const Vec<Dim, Scalar>& lo, const Vec<D
 /// Fluid lattice inside a circle / sphere: points center + (k + 1/2) dx with |p - center| < radius.
 template <int Dim, class Scalar>
 std::vector<Vec<Dim, Scalar>> sample_ball(const Vec<Dim, Scalar>& center, Scalar radius, Scalar dx) {
-  const Vec<Dim, Scalar> r = Vec<Dim, Scalar>::Constant(radius);
+  // A box of a whole number of spacings each side of the centre, so that its lattice is
+  // center + (k + 1/2) dx and covers the ball on both sides even when radius / dx is not whole.
+  const Scalar k = radius / dx;
+  const Scalar half = std::abs(k - std::round(k)) < Scalar(1e-6) ? radius : std::ceil(k) * dx;
+  const Vec<Dim, Scalar> r = Vec<Dim, Scalar>::Constant(half);
   std::vector<Vec<Dim, Scalar>> pts;
   for (const auto& p : sample_box<Dim, Scalar>(center - r, center + r, dx))
     if ((p - center).norm() < radius) pts.push_back(p);
@@ -67,17 +73,22 @@ std::vector<Vec<Dim, Scalar>> sample_ball(const Vec<Dim, Scalar>& center, Scalar
 
 /// Wall samples of a tank [lo, hi]: `layers` lattice layers outside every face (corners
 /// included), continuing the interior lattice. With `open_top`, nothing above hi[1] (the
-/// vertical axis is y).
+/// vertical axis is y). When hi - lo is not a whole number of spacings, the interior lattice
+/// (that of sample_box) ends short of hi and the walls start right after it, so the first
+/// layer may lie up to dx/2 inside hi: the wall stays `layers` thick and gap-free.
 template <int Dim, class Scalar>
 std::vector<Vec<Dim, Scalar>> sample_tank(const Vec<Dim, Scalar>& lo, const Vec<Dim, Scalar>& hi, Scalar dx, int layers,
                                           bool open_top) {
   if (layers < 1) throw ConfigError("tank walls need at least one layer of samples");
   std::array<std::vector<Scalar>, Dim> axes;
+  Vec<Dim, Scalar> in_lo, in_hi;  // extent of the interior lattice's cells
   for (int a = 0; a < Dim; ++a) {
     const auto inside = detail::lattice_1d(lo[a], hi[a], dx);
     // Continue the interior lattice beyond both faces.
     const Scalar first = inside.empty() ? lo[a] + Scalar(0.5) * dx : inside.front();
     const Scalar last = inside.empty() ? first : inside.back();
+    in_lo[a] = first - Scalar(0.5) * dx;
+    in_hi[a] = inside.empty() ? in_lo[a] : last + Scalar(0.5) * dx;
     for (int k = layers; k >= 1; --k) axes[a].push_back(first - Scalar(k) * dx);
     axes[a].insert(axes[a].end(), inside.begin(), inside.end());
     if (!(open_top && a == 1))
@@ -86,7 +97,7 @@ std::vector<Vec<Dim, Scalar>> sample_tank(const Vec<Dim, Scalar>& lo, const Vec<
   std::vector<Vec<Dim, Scalar>> pts;
   detail::for_each_tensor_point<Dim, Scalar>(axes, [&](const Vec<Dim, Scalar>& p) {
     bool inside = true;
-    for (int a = 0; a < Dim; ++a) inside = inside && p[a] > lo[a] && p[a] < hi[a];
+    for (int a = 0; a < Dim; ++a) inside = inside && p[a] > in_lo[a] && p[a] < in_hi[a];
     if (!inside) pts.push_back(p);
   });
   return pts;

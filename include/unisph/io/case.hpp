@@ -81,8 +81,8 @@ inline constexpr std::array<std::string_view, 2> output_format_names{"vtk", "hdf
 /// Per-particle fields a case may add to the frames on top of the ones always written
 /// (position, velocity, density, pressure, id). The one list of valid `output.fields` names:
 /// the solver/CLI side extends it here when it learns to write another field.
-inline constexpr std::array<std::string_view, 5> extra_output_fields{
-    "acceleration", "pressure_density", "pressure_divergence", "neighbors", "a_ii"};
+inline constexpr std::array<std::string_view, 6> extra_output_fields{
+    "acceleration", "pressure_density", "pressure_divergence", "pressure_blended", "neighbors", "a_ii"};
 
 /// The case-file word of an enumerator.
 constexpr std::string_view to_string(Precision e) { return precision_names[std::size_t(e)]; }

@@ -88,6 +88,7 @@ struct StepStats {
   std::array<SolveStats, 2> solves{};
   double density_error = 0;  ///< mean_i max(rho_i/rho0 - 1, 0) of the state after the step
   double max_speed = 0;
+  std::int64_t outside_domain = 0;  ///< fluid particles outside the domain box after the step
   PhaseTimes time;
   double wall = 0;
 };
@@ -108,6 +109,7 @@ struct RunSummary {
   std::vector<SolveSummary> solves;
   double mean_density_error = 0;  ///< mean over steps of StepStats::density_error
   double max_density_error = 0;
+  std::int64_t max_outside_domain = 0;  ///< most fluid particles outside the domain after any step
   PhaseTimes time;                 ///< totals
   double particle_steps_per_second = 0;
   double mean_dt = 0;

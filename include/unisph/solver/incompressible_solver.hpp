@@ -3,6 +3,7 @@
 /// formulation is the list of PPE solves in SolverConfig::solves; everything else is shared.
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <span>
@@ -32,8 +33,9 @@ class IncompressibleSolver {
   /// Takes the scene by value: a simulation is a value, two never share state.
   IncompressibleSolver(Scene<Dim, Scalar> scene, SolverConfig cfg, LogSink log = {});
 
-  /// Advances one time step and returns its statistics.
-  const StepStats& step();
+  /// Advances one time step (of at most max_dt when > 0, e.g. to land on an end or frame
+  /// time) and returns its statistics.
+  const StepStats& step(double max_dt = 0);
 
   double time() const { return t_; }
   std::int64_t steps() const { return summary_.steps; }
@@ -53,6 +55,9 @@ class IncompressibleSolver {
   std::span<const Scalar> solve_pressure(std::size_t k) const { return scene_.fluid[p_solve_.at(k)]; }
   /// Mean over particles of max(rho_i/rho0 - 1, 0) for the current state.
   double density_error() const;
+  /// Fluid particles outside the domain box on a non-periodic axis (leaked through a wall or
+  /// splashed out of an open tank; still inside the neighbour grid, which would throw).
+  Index count_outside_domain() const;
   /// Bytes held by particle fields, neighbour tables, grids and scratch.
   std::size_t bytes() const;
   /// Non-pressure acceleration a_np of the last step (gravity, viscosity, surface tension).
@@ -84,6 +89,13 @@ class IncompressibleSolver {
   void non_pressure(Scalar dt);
   SolveStats pressure_solve(std::size_t k, Scalar dt);
   BoundaryView<Dim, Scalar> wall_view() const;
+  /// v[k] <- v[order_[k]] (after a Morton reorder), through a scratch array of the same type.
+  template <class T>
+  void permute(std::vector<T>& v, std::vector<T>& tmp) {
+    tmp.resize(v.size());
+    for (std::size_t k = 0; k < v.size(); ++k) tmp[k] = v[static_cast<std::size_t>(order_[k])];
+    v.swap(tmp);
+  }
   static double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
   Scene<Dim, Scalar> scene_;
@@ -96,6 +108,8 @@ class IncompressibleSolver {
   PairTable<Dim, Scalar> ff_, fb_;
   PairBuilder<Dim, Scalar> ff_builder_, fb_builder_;
   std::vector<Index> order_;
+  std::vector<VecT> tmp_vec_;
+  std::vector<Scalar> tmp_scalar_;
   bool has_walls_ = false, moving_walls_ = false, valid_ = false;
   std::int64_t searches_ = 0;
   // Scratch, sized to the fluid count.
@@ -192,6 +206,9 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::rebuild() {
     fluid_grid_.build(f.x(), f.id());
     order_.assign(fluid_grid_.order().begin(), fluid_grid_.order().end());
     f.reorder(order_);
+    // The per-particle results exposed to callers follow the particles.
+    permute(a_, tmp_vec_);
+    permute(a_ii_, tmp_scalar_);
   }
   fluid_grid_.build(f.x(), f.id());
   ff_builder_.build(fluid_grid_, kernel_, std::span<const VecT>(f.x()), std::span<const VecT>(f.x()), true, reorder, ff_);

@@ -87,13 +87,13 @@ SolveStats IncompressibleSolver<Dim, Scalar, Kernel>::pressure_solve(std::size_t
 }
 
 template <int Dim, class Scalar, class Kernel>
-const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step() {
+const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) {
   const auto t_begin = Clock::now();
   last_ = StepStats{};
   if (!valid_) rebuild();
   auto& f = scene_.fluid;
   const Index n = f.size();
-  const double dt_d = choose_dt();
+  const double dt_d = std::min(choose_dt(), max_dt > 0 ? max_dt : std::numeric_limits<double>::infinity());
   const Scalar dt = static_cast<Scalar>(dt_d);
 
   auto t0 = Clock::now();
@@ -114,6 +114,7 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step() {
   // Position update; the neighbourhood of the new positions serves the divergence stage and the
   // next step (method.md §1.7).
   t0 = Clock::now();
+  {
   auto x = f.x();
   const auto v = f.v();
   const bool periodic = scene_.domain.any_periodic();
@@ -121,6 +122,7 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step() {
     x[i] += dt * v[i];
     if (periodic) scene_.domain.wrap(x[i]);
   });
+  }
   last_.time.integrate = seconds(t0, Clock::now());
   valid_ = false;
   rebuild();
@@ -140,7 +142,10 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step() {
   last_.dt = dt_d;
   last_.n_solves = static_cast<int>(cfg_.solves.size());
   last_.density_error = density_error();
-  last_.max_speed = std::sqrt(parallel_max<double>(n, 0.0, [&](Index i) { return double(v[i].squaredNorm()); }));
+  // rebuild() reordered the particles: spans taken before it are stale.
+  const auto v_now = std::span<const VecT>(f.v());
+  last_.max_speed = std::sqrt(parallel_max<double>(n, 0.0, [&](Index i) { return double(v_now[i].squaredNorm()); }));
+  last_.outside_domain = count_outside_domain();
   last_.wall = seconds(t_begin, Clock::now());
 
   for (std::size_t k = 0; k < cfg_.solves.size(); ++k) {
@@ -162,6 +167,7 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step() {
   }
   density_error_sum_ += last_.density_error;
   summary_.max_density_error = std::max(summary_.max_density_error, last_.density_error);
+  summary_.max_outside_domain = std::max(summary_.max_outside_domain, last_.outside_domain);
   dt_sum_ += dt_d;
   auto& T = summary_.time;
   T.neighbors += last_.time.neighbors;
@@ -172,6 +178,17 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step() {
   T.solve[1] += last_.time.solve[1];
   summary_.wall_time += last_.wall;
   return last_;
+}
+
+template <int Dim, class Scalar, class Kernel>
+Index IncompressibleSolver<Dim, Scalar, Kernel>::count_outside_domain() const {
+  const auto x = scene_.fluid.x();
+  const auto& d = scene_.domain;
+  return parallel_sum<Index>(scene_.fluid.size(), [&](Index i) -> Index {
+    for (int a = 0; a < Dim; ++a)
+      if (!d.periodic[a] && (x[i][a] < d.min[a] || x[i][a] > d.max[a])) return 1;
+    return 0;
+  });
 }
 
 template <int Dim, class Scalar, class Kernel>

@@ -1,0 +1,168 @@
+// The commands `unisph run` and `unisph check`: load and check the case, prepare the output
+// directory, run, and map the outcome to messages, summary.json and the exit code.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "outputs.hpp"
+#include "progress.hpp"
+#include "run_loop.hpp"
+#include "setup.hpp"
+#include "signals.hpp"
+#include "unisph/config.hpp"
+#include "unisph/io/atomic_file.hpp"
+#include "unisph/io/case_loader.hpp"
+#include "unisph/util/parallel.hpp"
+
+namespace unisph::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Loads the case with the overrides, then the checks only the CLI can make.
+io::Case load_checked(const RunOptions& opt, std::vector<std::string>& warnings) {
+  io::Case c = io::load_case(opt.case_file, opt.overrides);
+  check_output_fields(c, opt.case_file.string(), overrides_method(opt.overrides), warnings);
+  return c;
+}
+
+int report_case_error(const io::CaseError& e) {
+  for (const auto& issue : e.issues()) std::fprintf(stderr, "%s\n", io::format_issue(issue).c_str());
+  std::fprintf(stderr, "unisph: %s; nothing was run.\n", e.count_text().c_str());
+  return exit_usage;
+}
+
+std::string describe(const io::Case& c) {
+  std::ostringstream os;
+  os << c.dimension << "D, " << io::to_string(c.scalar) << ", " << io::to_string(c.particles.kernel)
+     << " (h/dx " << c.particles.h_over_dx << "), method " << io::to_string(c.solver.method) << ", to t = "
+     << c.time.end << " s, frames every " << c.output.every << " s";
+  return os.str();
+}
+
+void fill_report_header(RunReport& r, const RunOptions& opt, const io::Case& c, const fs::path& out) {
+  r.case_file = opt.case_file.string();
+  r.output_dir = out.string();
+  r.description = c.description;
+  r.method = std::string(io::to_string(c.solver.method));
+  r.kernel = std::string(io::to_string(c.particles.kernel));
+  r.scalar = std::string(io::to_string(c.scalar));
+  r.dimension = c.dimension;
+  r.end_time = c.time.end;
+  r.threads = max_threads();
+}
+
+std::string closing_text(const RunReport& r) {
+  std::ostringstream os;
+  os.precision(4);
+  const RunSummary& s = r.summary;
+  os << s.steps << " steps to t = " << s.sim_time << " s in " << r.wall_time_s << " s wall ("
+     << s.fluid_particles << " fluid + " << s.boundary_particles << " wall particles, " << r.frames
+     << " frames, " << r.threads << (r.threads == 1 ? " thread)" : " threads)");
+  return os.str();
+}
+
+}  // namespace
+
+int check_command(const RunOptions& opt) {
+  std::vector<std::string> warnings;
+  io::Case c;
+  try {
+    c = load_checked(opt, warnings);
+  } catch (const io::CaseError& e) {
+    return report_case_error(e);
+  }
+  for (const auto& w : warnings) std::fprintf(stderr, "unisph: warning: %s\n", w.c_str());
+  std::fputs(io::to_toml(c).c_str(), stdout);
+  return exit_ok;
+}
+
+int run_command(const RunOptions& opt) {
+  const double t_start = monotonic_seconds();
+  std::vector<std::string> warnings;
+  io::Case c;
+  try {
+    c = load_checked(opt, warnings);
+  } catch (const io::CaseError& e) {
+    return report_case_error(e);
+  }
+  for (const auto& w : warnings) std::fprintf(stderr, "unisph: warning: %s\n", w.c_str());
+
+  const fs::path out = opt.output_dir.empty() ? fs::path("out") / opt.case_file.stem() : opt.output_dir;
+  const std::string case_text = io::to_toml(c);
+  std::unique_ptr<RunLog> log;
+  try {
+    prepare_output_dir(out);
+    io::write_file_atomic(out / "case.resolved.toml", case_text);
+    log = std::make_unique<RunLog>(out / "log.txt");
+  } catch (const IoError& e) {
+    std::fprintf(stderr, "unisph: %s\nunisph: nothing was run.\n", e.what());
+    return exit_io;
+  }
+
+  if (opt.threads > 0) set_num_threads(opt.threads);
+  install_stop_handlers();
+
+  RunReport report;
+  fill_report_header(report, opt, c, out);
+  log->info(std::string("unisph ") + UNISPH_VERSION_STRING + ": run " + opt.case_file.string() + " -> " +
+            out.string() + ", " + std::to_string(report.threads) + " threads");
+  for (const auto& o : opt.overrides) log->info("override: " + o);
+  log->info("case: " + describe(c));
+  for (const auto& w : warnings) log->warning(w);
+
+  Progress progress(opt.quiet, c.time.end);
+  RunContext ctx{out, case_text, *log, progress, report};
+  int rc = run_dispatched(c, ctx);
+  progress.finish();
+
+  report.wall_time_s = monotonic_seconds() - t_start;
+  report.warnings = log->warnings();
+  bool summary_written = true;
+  try {
+    io::write_file_atomic(out / "summary.json", summary_json(report));
+  } catch (const IoError& e) {
+    summary_written = false;
+    log->error(std::string("summary.json: ") + e.what());
+    std::fprintf(stderr, "unisph: cannot write the summary: %s\n", e.what());
+    if (rc == exit_ok || rc == exit_interrupted) rc = exit_io;
+  }
+
+  const std::string closing = report.solver_started ? closing_text(report) : std::string("no step was run");
+  if (rc == exit_ok) {
+    log->info("completed: " + closing);
+    if (!opt.quiet) {
+      std::printf("unisph: completed: %s\n", closing.c_str());
+      std::printf("unisph: output in %s/\n", out.c_str());
+      if (report.frames > 0)
+        for (const auto& f : report.frame_index_files)
+          std::printf("unisph: open in ParaView: paraview %s\n", f.c_str());
+    }
+  } else if (rc == exit_interrupted) {
+    log->warning(report.message);
+    std::fprintf(stderr, "unisph: interrupted: %s; last frame%s written to %s/\n", report.message.c_str(),
+                 summary_written ? " and summary" : "", out.c_str());
+  } else {
+    log->error(report.message);
+    std::fprintf(stderr, "unisph: %s\n", report.message.c_str());
+    if (rc == exit_usage) std::fprintf(stderr, "unisph: nothing was run.\n");
+    else if (report.frames > 0)
+      std::fprintf(stderr, "unisph: the %zu frames written before the failure are in %s/\n", report.frames,
+                   out.c_str());
+  }
+  if (report.warnings > 0 && !opt.quiet)
+    std::fprintf(stderr, "unisph: %zu warnings (solves that did not converge), see %s\n", report.warnings,
+                 log->path().c_str());
+  if (log->failed()) {
+    std::fprintf(stderr, "unisph: could not write every line of %s\n", log->path().c_str());
+    if (rc == exit_ok) rc = exit_io;
+  }
+  return rc;
+}
+
+}  // namespace unisph::cli

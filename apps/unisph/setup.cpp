@@ -1,0 +1,109 @@
+#include "setup.hpp"
+
+#include <algorithm>
+#include <string_view>
+
+namespace unisph::cli {
+
+Method solver_method(io::Method m) {
+  switch (m) {
+    case io::Method::iisph: return Method::iisph;
+    case io::Method::dfsph: return Method::dfsph;
+    case io::Method::iisph_ric: return Method::iisph_ric;
+  }
+  return Method::iisph;
+}
+
+namespace {
+
+ViscosityModel solver_viscosity(io::ViscosityModel m) {
+  switch (m) {
+    case io::ViscosityModel::none: return ViscosityModel::none;
+    case io::ViscosityModel::laplacian: return ViscosityModel::laplacian;
+    case io::ViscosityModel::xsph: return ViscosityModel::xsph;
+  }
+  return ViscosityModel::none;
+}
+
+SurfaceTensionModel solver_surface_tension(io::SurfaceTensionModel m) {
+  return m == io::SurfaceTensionModel::akinci ? SurfaceTensionModel::akinci
+                                              : SurfaceTensionModel::none;
+}
+
+std::string join(const std::vector<std::string>& words) {
+  std::string s;
+  for (const auto& w : words) s += (s.empty() ? "" : ", ") + w;
+  return s;
+}
+
+}  // namespace
+
+SolverConfig solver_config(const io::Case& c) {
+  SolverConfig cfg;
+  const auto& s = c.solver;
+  cfg.solves = formulation(solver_method(s.method), s.alpha);
+  cfg.omega = s.omega;
+  cfg.tolerance = s.tolerance;
+  cfg.divergence_tolerance = s.divergence_tolerance;
+  cfg.max_iterations = s.max_iterations;
+  cfg.min_iterations = s.min_iterations;
+  cfg.warm_start = s.warm_start;
+  cfg.clamp_pressure = s.clamp_pressure;
+  cfg.boundary_gamma = s.boundary_pressure_gamma;
+  cfg.cfl = c.time.cfl;
+  cfg.dt_min = c.time.dt_min;
+  cfg.dt_max = c.time.dt_max;
+  cfg.dt_fixed = c.time.dt_fixed.value_or(0.0);
+  cfg.gravity = c.gravity;
+  cfg.gravity_ramp_time = c.gravity_ramp_time;
+  cfg.viscosity = solver_viscosity(c.fluid.viscosity.model);
+  cfg.viscosity_value = c.fluid.viscosity.value;
+  cfg.wall_no_slip = c.fluid.viscosity.no_slip;
+  cfg.surface_tension = solver_surface_tension(c.fluid.surface_tension.model);
+  cfg.surface_tension_coefficient = c.fluid.surface_tension.coefficient;
+  return cfg;
+}
+
+std::vector<std::string> available_fields(io::Method m) {
+  std::vector<std::string> names{"acceleration", "neighbors", "a_ii"};
+  for (const auto& src : formulation(solver_method(m), 0.0)) {
+    const std::string name = std::string("pressure_") + source_name(src);
+    if (std::find(io::extra_output_fields.begin(), io::extra_output_fields.end(), name) !=
+        io::extra_output_fields.end())
+      names.push_back(name);
+  }
+  return names;
+}
+
+void check_output_fields(io::Case& c, const std::string& file, bool method_overridden,
+                         std::vector<std::string>& warnings) {
+  const auto valid = available_fields(c.solver.method);
+  const std::string method(io::to_string(c.solver.method));
+  std::vector<io::CaseIssue> issues;
+  std::vector<std::string> kept;
+  for (const auto& f : c.output.fields) {
+    if (std::find(valid.begin(), valid.end(), f) != valid.end()) {
+      kept.push_back(f);
+      continue;
+    }
+    const std::string what = "\"" + f + "\" does not exist for method " + method;
+    if (method_overridden)
+      warnings.push_back("output.fields: " + what + " (set with --set); it is not written");
+    else
+      issues.push_back({file, 0, "output.fields", what + "; valid for " + method + ": " + join(valid)});
+  }
+  if (!issues.empty()) throw io::CaseError(std::move(issues));
+  c.output.fields = std::move(kept);
+}
+
+bool overrides_method(const std::vector<std::string>& overrides) {
+  for (const auto& o : overrides) {
+    std::string key = o.substr(0, o.find('='));
+    key.erase(std::remove_if(key.begin(), key.end(), [](char ch) { return ch == ' ' || ch == '\t'; }),
+              key.end());
+    if (key == "solver.method") return true;
+  }
+  return false;
+}
+
+}  // namespace unisph::cli

@@ -1,0 +1,110 @@
+# Tests of the `unisph` command line (label cli; the ParaView one: label io). Bad input: one
+# test per class, checking the exit code and the message (expect.sh). Runs: end to end on CI
+# cases, checked by check_run.py. Runs use one OpenMP thread each: ctest runs two tests at
+# once, and two processes spinning two threads each on two cores run 10-20x slower.
+if(NOT TARGET unisph_cli)
+  return()
+endif()
+
+set(cli_dir "${CMAKE_CURRENT_SOURCE_DIR}")
+set(cases "${cli_dir}/cases")
+set(work "${CMAKE_CURRENT_BINARY_DIR}/work")
+set(unisph $<TARGET_FILE:unisph_cli>)
+set(one_thread OMP_NUM_THREADS=1)
+
+# cli_expect(<name> <rc> <pattern>... -- <unisph arguments>...)
+function(cli_expect name)
+  unisph_add_test(NAME cli.${name} COMMAND bash "${cli_dir}/expect.sh" ${ARGN}
+                  LABELS cli TIMEOUT 30 WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
+                  ENVIRONMENT ${one_thread})
+endfunction()
+
+set(case_closing "unisph: [0-9]+ errors? in case file; nothing was run\\.")
+
+# ---- usage -------------------------------------------------------------------------------
+cli_expect(usage.no_command 2 "missing command" "Try 'unisph --help'" -- ${unisph})
+cli_expect(usage.unknown_command 2 "unknown command 'simulate'; valid: run, check" -- ${unisph} simulate x.toml)
+cli_expect(usage.unknown_option 2 "unknown option '--frobnicate' for 'run'" "Try 'unisph --help'"
+           -- ${unisph} run --frobnicate "${cases}/tiny_2d.toml")
+cli_expect(usage.no_case_file 2 "'run' needs a case file" -- ${unisph} run -q)
+cli_expect(usage.missing_value 2 "option '-o' needs a value" -- ${unisph} run "${cases}/tiny_2d.toml" -o)
+cli_expect(usage.bad_threads 2 "--threads needs a whole number" -- ${unisph} run --threads zero "${cases}/tiny_2d.toml")
+cli_expect(usage.bad_end_time 2 "--end-time needs a positive number" -- ${unisph} run -e -1 "${cases}/tiny_2d.toml")
+cli_expect(usage.bad_set 2 "--set needs KEY=VALUE" -- ${unisph} check --set solver.method "${cases}/tiny_2d.toml")
+cli_expect(usage.run_option_for_check 2 "'-o/--output' is not an option of 'check'"
+           -- ${unisph} check -o d "${cases}/tiny_2d.toml")
+cli_expect(usage.help 0 "^usage: unisph run CASE.toml" "Exit codes: 0 ok, 1 simulation failure" -- ${unisph} --help)
+cli_expect(usage.version 0 "^unisph [0-9]+\\.[0-9]+\\.[0-9]+$" -- ${unisph} --version)
+
+# (No unbalanced brackets in patterns: CMake's list splitting treats [ ] specially.)
+# ---- case errors: exit 2, the file:line, what is wrong, what is valid --------------------
+cli_expect(case.syntax_error 2 "syntax_error\\.toml:5: syntax error" "expected value" "${case_closing}"
+           -- ${unisph} run "${cases}/syntax_error.toml" -o work/syntax_error)
+cli_expect(case.wrong_type 2 "wrong_type\\.toml:7: particles\\.spacing: expected a number, got string" "${case_closing}"
+           -- ${unisph} run "${cases}/wrong_type.toml" -o work/wrong_type)
+cli_expect(case.unknown_key 2 "unknown_key\\.toml:[0-9]+: output\\.evry: unknown key \\(did you mean \"every\"\\?\\)"
+           "${case_closing}" -- ${unisph} check "${cases}/unknown_key.toml")
+cli_expect(case.unknown_method 2
+           "unknown_method\\.toml:[0-9]+: solver\\.method: unknown value \"dfsp\"; valid: iisph, dfsph, iisph-ric"
+           "${case_closing}" -- ${unisph} run "${cases}/unknown_method.toml" -o work/unknown_method)
+cli_expect(case.out_of_range 2 "out_of_range\\.toml:[0-9]+: solver\\.omega: 1\\.4 is outside \\(0, 1"
+           "${case_closing}" -- ${unisph} check "${cases}/out_of_range.toml")
+cli_expect(case.fluid_outside_domain 2 "fluid_outside\\.toml:[0-9]+: block.0.\\.max: .* is outside the domain"
+           "unisph: 2 errors in case file; nothing was run\\." -- ${unisph} run "${cases}/fluid_outside.toml" -o work/fluid_outside)
+cli_expect(case.missing_file 2 "no_such_case\\.toml: case file not found" "${case_closing}"
+           -- ${unisph} run "${cases}/no_such_case.toml" -o work/missing)
+cli_expect(case.bad_override 2 "--set solver\\.methd: unknown key \\(did you mean \"method\"\\?\\)" "${case_closing}"
+           -- ${unisph} check "${cases}/tiny_2d.toml" --set solver.methd=dfsph)
+cli_expect(case.field_for_method 2
+           "output\\.fields: \"pressure_divergence\" does not exist for method iisph; valid for iisph: "
+           "${case_closing}" -- ${unisph} check "${cases}/tiny_2d.toml" "--set=output.fields=[\"pressure_divergence\"]")
+# Nothing is written for a bad case: the output directory is not even created.
+cli_expect(case.nothing_written --absent work/not_created 2 "${case_closing}"
+           -- ${unisph} run "${cases}/out_of_range.toml" -o work/not_created)
+
+# ---- I/O errors: exit 3 with the path (tests run as root: a path under a regular file) -----
+cli_expect(io.unwritable_output --touch work/a_file 3
+           "cannot create output directory 'work/a_file/sub': Not a directory" "nothing was run"
+           -- ${unisph} run "${cases}/tiny_2d.toml" -o work/a_file/sub)
+
+# ---- a simulation failure: exit 1, the particle named, the frames before it kept ---------
+# A fixed step of 0.1 s (CFL ~ 10) throws particles through the walls at the third step.
+cli_expect(run.simulation_failure 1 "simulation failed: particle [0-9]+ \\(index [0-9]+\\): position .* is outside"
+           "unisph: the [0-9]+ frames written before the failure are in work/sim_failure/"
+           -- ${unisph} run "${cases}/tiny_2d.toml" -o work/sim_failure --set time.dt_fixed=0.1 --set time.end=1 -q)
+
+# ---- runs --------------------------------------------------------------------------------
+set(py "${UNISPH_PYTHON}")
+unisph_add_test(NAME cli.run.dam_break_2d_ci
+  COMMAND bash "${cli_dir}/run_case.sh" ${unisph} ${py} "${work}/dam_break_2d_ci"
+          --probes --method iisph --solves 1 --end-time 0.7
+          -- "${PROJECT_SOURCE_DIR}/cases/dam_break_2d_ci.toml" -q
+  LABELS cli TIMEOUT 60 ENVIRONMENT ${one_thread})
+unisph_add_test(NAME cli.run.set_method_dfsph
+  COMMAND bash "${cli_dir}/run_case.sh" ${unisph} ${py} "${work}/set_dfsph"
+          --probes --method dfsph --solves 2
+          -- "${PROJECT_SOURCE_DIR}/cases/hydrostatic_2d_ci.toml" --set solver.method=dfsph -e 0.3 -q
+  LABELS cli TIMEOUT 60 ENVIRONMENT ${one_thread})
+# --end-time takes effect, and --threads wins over OMP_NUM_THREADS.
+unisph_add_test(NAME cli.run.end_time
+  COMMAND bash "${cli_dir}/run_case.sh" ${unisph} ${py} "${work}/end_time"
+          --end-time 0.05 --threads 1
+          -- "${cases}/tiny_2d.toml" --end-time 0.05 --threads 1
+  LABELS cli TIMEOUT 60 ENVIRONMENT OMP_NUM_THREADS=2)
+unisph_add_test(NAME cli.run.sigint
+  COMMAND bash "${cli_dir}/stop_signal.sh" ${unisph} ${py} "${work}/sigint" INT 1.5
+          "${PROJECT_SOURCE_DIR}/cases/lid_driven_cavity_2d_ci.toml" --end-time 100
+  LABELS cli TIMEOUT 60 ENVIRONMENT ${one_thread})
+unisph_add_test(NAME cli.run.sigterm
+  COMMAND bash "${cli_dir}/stop_signal.sh" ${unisph} ${py} "${work}/sigterm" TERM 1.0
+          "${PROJECT_SOURCE_DIR}/cases/lid_driven_cavity_2d_ci.toml" --end-time 100 -q
+  LABELS cli TIMEOUT 60 ENVIRONMENT ${one_thread})
+
+# ---- ParaView reads a run (label io) -----------------------------------------------------
+unisph_add_test(NAME cli.paraview_opens_run
+  COMMAND bash "${cli_dir}/paraview.sh" ${unisph} ${py} "pvpython=${UNISPH_PVPYTHON}"
+          "${PROJECT_SOURCE_DIR}/tests/io/check_paraview.py" "${work}/paraview"
+          velocity,density,pressure,id,acceleration,pressure_density,neighbors,a_ii
+          "${PROJECT_SOURCE_DIR}/cases/dam_break_2d_ci.toml" --end-time 0.2
+          "--set=output.fields=[\"acceleration\",\"pressure_density\",\"neighbors\",\"a_ii\"]"
+  LABELS io TIMEOUT 300 ENVIRONMENT ${one_thread})
