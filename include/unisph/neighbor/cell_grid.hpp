@@ -207,7 +207,9 @@ class CellGrid {
       }
       if (d2 >= reach2) continue;
       const auto r = static_cast<std::size_t>(st.rank[static_cast<std::size_t>(k)]);
-      for (Index s = cell_start_[r]; s < cell_start_[r + 1]; ++s) f(sorted_[static_cast<std::size_t>(s)]);
+      const Index* p = sorted_.data() + cell_start_[r];
+      const Index* e = sorted_.data() + cell_start_[r + 1];
+      for (; p != e; ++p) f(*p);
     }
   }
 

@@ -55,16 +55,19 @@ class PairBuilder {
           last = c;
           have = true;
         }
+        const VecT* src = sources.data();
         grid.for_each_in_cells(stencil, c, xi, grid.support(), [&](Index j) {
-          if (same_set && j == i) return;
-          const VecT d = periodic ? dom.delta(xi, sources[static_cast<std::size_t>(j)])
-                                  : VecT(xi - sources[static_cast<std::size_t>(j)]);
-          const Scalar r2 = d.squaredNorm();
-          if (!(r2 < r2max)) return;
+          VecT d;
+          if (periodic) d = dom.delta(xi, src[j]);
+          else
+            for (int a = 0; a < Dim; ++a) d[a] = xi[a] - src[j][a];
+          Scalar r2 = d[0] * d[0];
+          for (int a = 1; a < Dim; ++a) r2 += d[a] * d[a];
+          if (!(r2 < r2max) || (same_set && j == i)) return;
           const Scalar r = std::sqrt(r2);
           buf.j.push_back(j);
           buf.w.push_back(kernel.w(r));
-          buf.g.push_back(kernel.grad_w(d, r));
+          buf.g.push_back(d * kernel.dw_over_r(r));
         });
         const std::size_t row_end = buf.j.size();
         if (!sorted_sources) buf.sort_row(row_begin, row_end);
