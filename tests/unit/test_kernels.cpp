@@ -3,6 +3,8 @@
 // compact support, and the vanishing gradient sum over a symmetric lattice neighbourhood.
 // Reference values are computed here, in double, independently of the kernel code paths
 // under test (quadrature, finite differences, explicit lattice loops).
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -10,7 +12,13 @@
 #include <vector>
 
 #include "../support/check.hpp"
-#include "unisph/unisph.hpp"
+#include "unisph/boundary/samplers.hpp"
+#include "unisph/kernel/cubic_spline.hpp"
+#include "unisph/kernel/wendland_c2.hpp"
+#include "unisph/neighbor/cell_grid.hpp"
+#include "unisph/neighbor/neighbor_search.hpp"
+#include "unisph/solver/scene.hpp"
+#include "unisph/sph/density.hpp"
 
 using namespace unisph;
 
@@ -263,15 +271,8 @@ void check_gradient_sum() {
     for (int b = 0; b < Dim; ++b) CHECK_NEAR(moment[a][b], a == b ? -1.0 : 0.0, 0.05);
 }
 
-template <template <int, class> class K>
-void all_combinations(void (*f2f)(), void (*f2d)(), void (*f3f)(), void (*f3d)()) {
-  f2f();
-  f2d();
-  f3f();
-  f3d();
-}
-
-#define UNISPH_ALL(fn, K) all_combinations<K>(&fn<K, 2, float>, &fn<K, 2, double>, &fn<K, 3, float>, &fn<K, 3, double>)
+/// Runs fn<K, Dim, Scalar> for Dim 2, 3 and Scalar float, double.
+#define UNISPH_ALL(fn, K) (fn<K, 2, float>(), fn<K, 2, double>(), fn<K, 3, float>(), fn<K, 3, double>())
 
 }  // namespace
 

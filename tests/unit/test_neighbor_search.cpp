@@ -1,21 +1,28 @@
 // Neighbour search: CellGrid + build_neighbor_list against brute force (all pairs, own
 // minimum-image code) on random, clustered and lattice sets, 2D/3D, float/double, with and
 // without periodic axes, particles on cell faces and on the domain edge; fluid-boundary lists;
-// invalid positions; the Morton order; the cached pair kernels.
+// invalid positions; the Morton order; the cached pair kernels; the solver's PairBuilder.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <numeric>
-#include <sstream>
 #include <random>
-#include <set>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "../support/check.hpp"
-#include "unisph/unisph.hpp"
+#include "unisph/boundary/samplers.hpp"
+#include "unisph/core/particle_set.hpp"
+#include "unisph/kernel/cubic_spline.hpp"
+#include "unisph/kernel/wendland_c2.hpp"
+#include "unisph/neighbor/cell_grid.hpp"
+#include "unisph/neighbor/morton.hpp"
+#include "unisph/neighbor/neighbor_search.hpp"
+#include "unisph/neighbor/pair_builder.hpp"
 
 using namespace unisph;
 
@@ -23,6 +30,31 @@ namespace {
 
 template <int Dim, class Scalar>
 using VecList = std::vector<Vec<Dim, Scalar>>;
+
+/// Set sizes: as given in optimised builds; a quarter in unoptimised (asan/debug) ones, where
+/// Eigen at -O0 under the sanitizers is ~100x slower. The same code paths run either way.
+#ifdef NDEBUG
+constexpr bool optimised = true;
+constexpr int scaled(int n) { return n; }
+#else
+constexpr bool optimised = false;
+constexpr int scaled(int n) { return std::max(1, n / 4); }
+#endif
+/// A support radius scaled with the set size so that the neighbours per particle stay the same.
+template <int Dim, class Scalar>
+Scalar scaled_support(double s) {
+  return Scalar(s * std::pow(double(scaled(1000)) / 1000.0, -1.0 / Dim));
+}
+
+/// Sets the OpenMP thread count for one test case and restores it. The brute-force comparisons
+/// run on one thread: they build hundreds of small grids, and on an oversubscribed machine
+/// libgomp's default spin-wait makes every two-thread region slow (5x overall, measured here).
+/// One case runs on two threads; bitwise thread-count independence is test_parallel's job.
+struct ThreadScope {
+  int saved = max_threads();
+  explicit ThreadScope(int n) { set_num_threads(n); }
+  ~ThreadScope() { set_num_threads(saved); }
+};
 
 /// x_i - x_j, minimum image on periodic axes, written independently of Domain::delta: the image
 /// shift k len (k in -2..2) with the smallest |d|; on a tie the unshifted (k = 0) value wins.
@@ -43,16 +75,40 @@ Vec<Dim, Scalar> min_image(const Domain<Dim, Scalar>& dom, const Vec<Dim, Scalar
 }
 
 /// Brute-force rows: j ascending with |x_i - x_j|^2 < support^2 (the library's criterion).
+/// The distance is symmetric to the bit (negation is exact), so same-set pairs are tested once.
 template <int Dim, class Scalar>
 std::vector<std::vector<Index>> brute_force(const Domain<Dim, Scalar>& dom, const VecList<Dim, Scalar>& sources,
                                             const VecList<Dim, Scalar>& targets, bool same_set, Scalar support) {
   std::vector<std::vector<Index>> rows(targets.size());
   const Scalar r2max = support * support;
-  for (std::size_t i = 0; i < targets.size(); ++i)
-    for (std::size_t j = 0; j < sources.size(); ++j) {
-      if (same_set && i == j) continue;
-      if (min_image(dom, targets[i], sources[j]).squaredNorm() < r2max) rows[i].push_back(static_cast<Index>(j));
+  const bool periodic = dom.any_periodic();
+  auto r2 = [&](const Vec<Dim, Scalar>& a, const Vec<Dim, Scalar>& b) {
+    // Cheap conservative pre-test: one component of |x_i - x_j| (minimum image) >= support
+    // means r^2 >= support^2 whatever the rounding (rounding is monotone).
+    for (int c = 0; c < Dim; ++c) {
+      const Scalar d0 = a[c] - b[c];
+      Scalar d = d0;
+      if (dom.periodic[c]) {
+        const Scalar len = dom.max[c] - dom.min[c];
+        for (int k : {-2, -1, 1, 2})
+          if (std::abs(d0 + Scalar(k) * len) < std::abs(d)) d = d0 + Scalar(k) * len;
+      }
+      if (!(std::abs(d) < support)) return r2max;
     }
+    return periodic ? min_image(dom, a, b).squaredNorm() : (a - b).squaredNorm();
+  };
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    if (same_set) {
+      for (std::size_t j = i + 1; j < sources.size(); ++j)
+        if (r2(targets[i], sources[j]) < r2max) {
+          rows[i].push_back(static_cast<Index>(j));
+          rows[j].push_back(static_cast<Index>(i));  // i ascending: rows stay sorted
+        }
+    } else {
+      for (std::size_t j = 0; j < sources.size(); ++j)
+        if (r2(targets[i], sources[j]) < r2max) rows[i].push_back(static_cast<Index>(j));
+    }
+  }
   return rows;
 }
 
@@ -126,10 +182,10 @@ void check_random_and_clustered() {
   std::mt19937 rng(2024 + Dim * 10 + int(sizeof(Scalar)));
   std::uniform_real_distribution<double> u(0, 1);
   std::normal_distribution<double> g(0, 1);
-  const int n = Dim == 2 ? 700 : 900;
+  const int n = scaled(Dim == 2 ? 500 : 600);
   for (int mask : periodic_masks<Dim>()) {
     const auto dom = box_domain<Dim, Scalar>(-0.3, 0.7, mask);
-    const Scalar support = Scalar(Dim == 2 ? 0.07 : 0.13);  // not a divisor of the length 1
+    const Scalar support = scaled_support<Dim, Scalar>(Dim == 2 ? 0.07 : 0.13);  // not a divisor of the length 1
     // Uniform random.
     VecList<Dim, Scalar> x(n);
     for (auto& p : x)
@@ -151,7 +207,7 @@ void check_random_and_clustered() {
       }
     }
     const std::size_t nnz_c = check_same_set<Dim, Scalar>(dom, c, support, label(Dim, sizeof(Scalar), mask, "clustered"));
-    CHECK(nnz_c > 20 * c.size());  // dense blobs: rows of tens of neighbours
+    CHECK(nnz_c > c.size() * std::size_t(n / 15));  // dense blobs: most of a blob (n / 5) are neighbours
   }
 }
 
@@ -178,11 +234,12 @@ void check_lattice_on_faces() {
       std::vector<Scalar> coords;
       for (int k = 0; k <= m; ++k) coords.push_back(Scalar(s.lo) + Scalar(k) * (Scalar(s.len) / Scalar(m)));
       coords.back() = dom.max[0];  // x == max exactly (the last point is the upper face)
-      if (Dim == 3 && coords.size() > 10) {
-        // Keep the brute force cheap in 3D: the 5 planes next to each face (both faces, so the
+      const std::ptrdiff_t planes = optimised ? 4 : 2;
+      if (Dim == 3 && coords.size() > std::size_t(2 * planes)) {
+        // Keep the brute force cheap in 3D: the planes next to each face (both faces, so the
         // periodic wrap is exercised), instead of the whole lattice.
-        std::vector<Scalar> ends(coords.begin(), coords.begin() + 5);
-        ends.insert(ends.end(), coords.end() - 5, coords.end());
+        std::vector<Scalar> ends(coords.begin(), coords.begin() + planes);
+        ends.insert(ends.end(), coords.end() - planes, coords.end());
         coords = ends;
       }
       VecList<Dim, Scalar> x;
@@ -201,30 +258,52 @@ void check_lattice_on_faces() {
   }
 }
 
-/// Many random (origin, support) pairs with particles at integer multiples of the cell size and
-/// half-cell size: the cell index of a point on a face is at the mercy of rounding, so pairs at
-/// distance ~support between face points must still be found.
+/// Many random (origin, support) pairs with particles at integer multiples of half the cell
+/// size, on lattice lines along each axis (so that pairs at distance exactly `support` abound).
+/// The cell index of a point on a face is at the mercy of rounding, and a pair that the rounded
+/// distance test accepts must still be found. Before cells were made slightly wider than the
+/// support (CellGrid::cell_margin), this test found such missed pairs in float and double.
 template <int Dim, class Scalar>
-void check_face_points_random_cells() {
+std::size_t check_face_points_random_cells(int trials) {
   std::mt19937 rng(99 + Dim + int(sizeof(Scalar)));
   std::uniform_real_distribution<double> u(0, 1);
-  for (int trial = 0; trial < 30; ++trial) {
+  std::size_t at_support = 0;  // pairs whose rounded distance test sits right at the support
+  for (int trial = 0; trial < trials; ++trial) {
     const double support = 0.01 + 0.5 * u(rng);
     const double lo = -3 + 6 * u(rng);
     const int cells = 4 + int(8 * u(rng));  // >= 4: floor(len / support) may round down to 3
     const int mask = trial % 2 ? 0 : 1;
     const auto dom = box_domain<Dim, Scalar>(lo, lo + cells * support, mask);
+    const Scalar half = Scalar(support) / Scalar(2);
+    auto at = [&](int k) { return std::min(Scalar(lo) + Scalar(k) * half, dom.max[0]); };
     VecList<Dim, Scalar> x;
-    const int npts = Dim == 2 ? 300 : 400;
-    for (int k = 0; k < npts; ++k) {
-      Vec<Dim, Scalar> p;
-      for (int a = 0; a < Dim; ++a) p[a] = Scalar(lo) + Scalar(int(u(rng) * 2 * cells + 0.5)) * (Scalar(support) / Scalar(2));
-      for (int a = 0; a < Dim; ++a) p[a] = std::min(p[a], dom.max[a]);
+    const int axis = trial % Dim;
+    Vec<Dim, Scalar> base;
+    for (int a = 0; a < Dim; ++a) base[a] = at(int(u(rng) * (2 * cells + 1)));
+    for (int k = 0; k <= 2 * cells; ++k) {
+      Vec<Dim, Scalar> p = base;
+      p[axis] = at(k);
       x.push_back(p);
     }
-    check_same_set<Dim, Scalar>(dom, x, Scalar(support),
-                                label(Dim, sizeof(Scalar), mask, "face points") + " trial " + std::to_string(trial));
+    for (std::size_t i = 0; i < x.size(); ++i)
+      for (std::size_t j = 0; j < x.size(); ++j) {
+        const Scalar r2 = min_image(dom, x[i], x[j]).squaredNorm(), s2 = Scalar(support) * Scalar(support);
+        at_support += r2 < s2 && r2 > s2 * Scalar(0.999);
+      }
+    const std::string what = label(Dim, sizeof(Scalar), mask, "face points") + " trial " + std::to_string(trial);
+    const auto ref = brute_force(dom, x, x, true, Scalar(support));
+    CellGrid<Dim, Scalar> grid(dom, dom.min, dom.max, Scalar(support));
+    grid.build(x);
+    PairTable<Dim, Scalar> t;
+    build_neighbor_list<Dim, Scalar>(grid, x, x, true, t.list);
+    compare<Dim, Scalar>(t.list, ref, true, what);
+    // The solver's PairBuilder (with its stencil culling) on the same points.
+    PairBuilder<Dim, Scalar> builder;
+    builder.build(grid, CubicSpline<Dim, Scalar>(Scalar(support) / 2), std::span<const Vec<Dim, Scalar>>(x),
+                  std::span<const Vec<Dim, Scalar>>(x), true, false, t);
+    compare<Dim, Scalar>(t.list, ref, true, what + " PairBuilder");
   }
+  return at_support;
 }
 
 /// Particles on the domain boundary: x == min and x == max exactly on every axis, corners
@@ -237,7 +316,7 @@ void check_domain_edges() {
     const auto dom = box_domain<Dim, Scalar>(-0.45, 0.55, mask);
     const Scalar support = Scalar(0.2);
     VecList<Dim, Scalar> x;
-    for (int k = 0; k < 400; ++k) {
+    for (int k = 0; k < scaled(400); ++k) {
       Vec<Dim, Scalar> p;
       for (int a = 0; a < Dim; ++a) {
         const double r = u(rng);
@@ -258,16 +337,16 @@ void check_fluid_boundary() {
   const Scalar dx = Scalar(0.05), support = Scalar(0.1);
   for (int mask : periodic_masks<Dim>()) {
     const auto dom = box_domain<Dim, Scalar>(0, 1, mask);
-    VecList<Dim, Scalar> fluid(Dim == 2 ? 500 : 600);
+    VecList<Dim, Scalar> fluid(static_cast<std::size_t>(scaled(Dim == 2 ? 500 : 600)));
     for (auto& p : fluid)
       for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
     // Wall samples: two layers outside the unit box on every face (lattice dx), which on a
     // periodic axis overhang the domain by up to 2 dx.
     Vec<Dim, Scalar> lo = dom.min, hi = dom.max;
     auto walls = sample_tank<Dim, Scalar>(lo, hi, dx, 2, false);
-    if (walls.size() > 1500) {
+    if (walls.size() > std::size_t(scaled(1200))) {
       std::shuffle(walls.begin(), walls.end(), rng);
-      walls.resize(1500);
+      walls.resize(std::size_t(scaled(1200)));
     }
     // The solver's wall grid covers domain and samples, padded by one support.
     const Vec<Dim, Scalar> pad = Vec<Dim, Scalar>::Constant(support);
@@ -357,10 +436,10 @@ void check_morton_reorder() {
   std::uniform_real_distribution<double> u(0, 1);
   for (int mask : {0, (1 << Dim) - 1}) {
     const auto dom = box_domain<Dim, Scalar>(0, 1, mask);
-    const Scalar support = Scalar(0.09);
+    const Scalar support = scaled_support<Dim, Scalar>(0.09);
     ParticleSet<Dim, Scalar> set;
     const auto tag = set.add_scalar("tag", "1", role_reorder);
-    for (int k = 0; k < 1500; ++k) {
+    for (int k = 0; k < scaled(1500); ++k) {
       Vec<Dim, Scalar> p;
       for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
       set.push_back(p, Vec<Dim, Scalar>::Zero());
@@ -421,7 +500,7 @@ void check_pair_kernels() {
   for (int mask : periodic_masks<Dim>()) {
     const auto dom = box_domain<Dim, Scalar>(0, 1, mask);
     const Kernel k(Scalar(0.06));
-    VecList<Dim, Scalar> x(Dim == 2 ? 600 : 1200), xb(300);
+    VecList<Dim, Scalar> x(static_cast<std::size_t>(scaled(Dim == 2 ? 600 : 1200))), xb(static_cast<std::size_t>(scaled(300)));
     for (auto& p : x)
       for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
     for (auto& p : xb)
@@ -455,9 +534,73 @@ void check_pair_kernels() {
   }
 }
 
+/// PairBuilder (the solver's single-pass table builder): lists equal to brute force and values
+/// equal to build_neighbor_list + compute_pair_kernels, for unsorted sources (rows sorted),
+/// sources in cell order (no sort), several blocks, reused buffers and another source set.
+template <int Dim, class Scalar, class Kernel>
+void check_pair_builder() {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double eps = std::numeric_limits<Scalar>::epsilon();
+  for (int mask : periodic_masks<Dim>()) {
+    const auto dom = box_domain<Dim, Scalar>(0, 1, mask);
+    const Kernel k(Scalar(Dim == 2 ? 0.03 : 0.06));
+    PairBuilder<Dim, Scalar> builder;
+    auto same_values = [&](const PairTable<Dim, Scalar>& a, const PairTable<Dim, Scalar>& b, const std::string& what) {
+      bool lists = a.list.offsets == b.list.offsets && a.list.indices == b.list.indices;
+      CHECK_MSG(lists, what << ": lists differ");
+      if (!lists) return;
+      double worst = 0;
+      for (std::size_t q = 0; q < a.w.size(); ++q)
+        worst = std::max({worst, std::abs(double(a.w[q]) - double(b.w[q])) / double(k.w(0)),
+                          double((a.grad_w[q] - b.grad_w[q]).norm()) / double(-k.dw_over_r(k.h()) * k.h())});
+      CHECK_MSG(worst <= 8 * eps, what << ": values differ by " << worst);
+    };
+    auto reference = [&](const CellGrid<Dim, Scalar>& grid, const VecList<Dim, Scalar>& src,
+                         const VecList<Dim, Scalar>& tgt, bool same) {
+      PairTable<Dim, Scalar> t;
+      build_neighbor_list<Dim, Scalar>(grid, src, tgt, same, t.list);
+      compute_pair_kernels<Dim, Scalar>(k, dom, src, tgt, t);
+      return t;
+    };
+    const std::string what = label(Dim, sizeof(Scalar), mask, "pair builder");
+    for (int n : {std::max(scaled(700), 520), scaled(150)}) {  // 2 blocks of 512, then a smaller set into the reused buffers
+      VecList<Dim, Scalar> x(static_cast<std::size_t>(n));
+      for (auto& p : x)
+        for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
+      CellGrid<Dim, Scalar> grid(dom, dom.min, dom.max, k.support());
+      grid.build(x);
+      PairTable<Dim, Scalar> t;
+      builder.build(grid, k, std::span<const Vec<Dim, Scalar>>(x), std::span<const Vec<Dim, Scalar>>(x), true, false, t);
+      compare<Dim, Scalar>(t.list, brute_force(dom, x, x, true, k.support()), true, what + " unsorted");
+      same_values(t, reference(grid, x, x, true), what + " unsorted");
+      // Sources in cell order: rows come out ascending without the sort.
+      VecList<Dim, Scalar> xs;
+      for (Index i : grid.order()) xs.push_back(x[static_cast<std::size_t>(i)]);
+      grid.build(xs);
+      builder.build(grid, k, std::span<const Vec<Dim, Scalar>>(xs), std::span<const Vec<Dim, Scalar>>(xs), true, true, t);
+      compare<Dim, Scalar>(t.list, brute_force(dom, xs, xs, true, k.support()), true, what + " cell order");
+      same_values(t, reference(grid, xs, xs, true), what + " cell order");
+      // Another source set (walls in cell order), targets unsorted.
+      VecList<Dim, Scalar> xb(static_cast<std::size_t>(n / 2));
+      for (auto& p : xb)
+        for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
+      CellGrid<Dim, Scalar> wgrid(dom, dom.min, dom.max, k.support());
+      wgrid.build(xb);
+      VecList<Dim, Scalar> xbs;
+      for (Index i : wgrid.order()) xbs.push_back(xb[static_cast<std::size_t>(i)]);
+      wgrid.build(xbs);
+      builder.build(wgrid, k, std::span<const Vec<Dim, Scalar>>(xbs), std::span<const Vec<Dim, Scalar>>(x), false, true, t);
+      compare<Dim, Scalar>(t.list, brute_force(dom, xbs, x, false, k.support()), false, what + " other set");
+      same_values(t, reference(wgrid, xbs, x, false), what + " other set");
+    }
+  }
+}
+
 }  // namespace
 
 TEST_CASE("random and clustered sets match brute force") {
+  const ThreadScope two(2);  // the one brute-force comparison on two threads
   check_random_and_clustered<2, float>();
   check_random_and_clustered<2, double>();
   check_random_and_clustered<3, float>();
@@ -465,6 +608,7 @@ TEST_CASE("random and clustered sets match brute force") {
 }
 
 TEST_CASE("lattice points on cell faces match brute force") {
+  const ThreadScope one(1);
   check_lattice_on_faces<2, float>();
   check_lattice_on_faces<2, double>();
   check_lattice_on_faces<3, float>();
@@ -472,13 +616,17 @@ TEST_CASE("lattice points on cell faces match brute force") {
 }
 
 TEST_CASE("face points with random cell sizes and origins") {
-  check_face_points_random_cells<2, float>();
-  check_face_points_random_cells<2, double>();
-  check_face_points_random_cells<3, float>();
-  check_face_points_random_cells<3, double>();
+  const ThreadScope one(1);
+  // Each combination must produce pairs that the distance test accepts by rounding at exactly
+  // the support, or the test would prove nothing.
+  CHECK((check_face_points_random_cells<2, float>(scaled(800)) > 0));
+  CHECK((check_face_points_random_cells<2, double>(scaled(800)) > 0));
+  CHECK((check_face_points_random_cells<3, float>(scaled(600)) > 0));
+  CHECK((check_face_points_random_cells<3, double>(scaled(600)) > 0));
 }
 
 TEST_CASE("particles on the domain edge") {
+  const ThreadScope one(1);
   check_domain_edges<2, float>();
   check_domain_edges<2, double>();
   check_domain_edges<3, float>();
@@ -486,6 +634,7 @@ TEST_CASE("particles on the domain edge") {
 }
 
 TEST_CASE("fluid-boundary lists match brute force") {
+  const ThreadScope one(1);
   check_fluid_boundary<2, float>();
   check_fluid_boundary<2, double>();
   check_fluid_boundary<3, float>();
@@ -493,6 +642,7 @@ TEST_CASE("fluid-boundary lists match brute force") {
 }
 
 TEST_CASE("invalid positions throw InvalidParticle naming the particle") {
+  const ThreadScope one(1);
   check_invalid<2, float>();
   check_invalid<2, double>();
   check_invalid<3, float>();
@@ -500,6 +650,7 @@ TEST_CASE("invalid positions throw InvalidParticle naming the particle") {
 }
 
 TEST_CASE("empty and coincident sets") {
+  const ThreadScope one(1);
   const auto dom = box_domain<3, double>(0, 1, 7);
   CellGrid<3, double> grid(dom, dom.min, dom.max, 0.25);
   VecList<3, double> none;
@@ -515,6 +666,7 @@ TEST_CASE("empty and coincident sets") {
 }
 
 TEST_CASE("Morton order is a stable permutation and reorder keeps pairs") {
+  const ThreadScope one(1);
   check_morton_reorder<2, float>();
   check_morton_reorder<2, double>();
   check_morton_reorder<3, float>();
@@ -522,10 +674,21 @@ TEST_CASE("Morton order is a stable permutation and reorder keeps pairs") {
 }
 
 TEST_CASE("cached pair kernels match the kernel of the min-image distance") {
+  const ThreadScope one(1);
   check_pair_kernels<2, float, CubicSpline<2, float>>();
   check_pair_kernels<2, double, CubicSpline<2, double>>();
   check_pair_kernels<3, float, WendlandC2<3, float>>();
   check_pair_kernels<3, double, WendlandC2<3, double>>();
   check_pair_kernels<2, double, WendlandC2<2, double>>();
   check_pair_kernels<3, double, CubicSpline<3, double>>();
+}
+
+TEST_CASE("PairBuilder matches brute force and the three-pass builder") {
+  const ThreadScope one(1);
+  check_pair_builder<2, float, CubicSpline<2, float>>();
+  check_pair_builder<3, double, CubicSpline<3, double>>();
+  if (optimised) {  // the slowest case under the sanitizers: two of four combinations there
+    check_pair_builder<2, double, WendlandC2<2, double>>();
+    check_pair_builder<3, float, WendlandC2<3, float>>();
+  }
 }

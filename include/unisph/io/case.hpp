@@ -100,7 +100,7 @@ constexpr std::string_view to_string(OutputFormat e) { return output_format_name
 
 /// The kernel's default h/dx; must equal CubicSpline::default_h_over_dx and
 /// WendlandC2::default_h_over_dx (a unit test checks).
-constexpr double default_h_over_dx(KernelType k) { return k == KernelType::cubic_spline ? 1.0 : 1.5; }
+constexpr double default_h_over_dx(KernelType k) { return k == KernelType::cubic_spline ? 1.0 : 1.6; }
 
 // ---- The model -------------------------------------------------------------------------
 

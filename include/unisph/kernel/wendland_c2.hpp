@@ -7,14 +7,15 @@ namespace unisph {
 
 /// Wendland C2 (Wendland 1995; Dehnen & Aly 2012, table 1), support 2h, q = r/h:
 ///   W = sigma (1 - q/2)^4 (2q + 1) for q < 2,
-/// sigma = 7/(4 pi h^2) in 2D, 21/(16 pi h^3) in 3D. Default h/dx = 1.5 (support 3 dx): at
-/// h/dx = 1 the lattice sum is 3 % high in 3D, at 1.5 it is within 0.5 %.
+/// sigma = 7/(4 pi h^2) in 2D, 21/(16 pi h^3) in 3D. Default h/dx = 1.6 (support 3.2 dx): at
+/// h/dx = 1 the lattice sum is 3 % high in 3D; at 1.6 it is +0.42 % (2D) and +0.27 % (3D), at
+/// 1.5 it would miss 0.5 % in 2D (+0.51 %).
 template <int Dim, class Scalar>
   requires SupportedDim<Dim>
 class WendlandC2 {
  public:
   static constexpr const char* name = "wendland_c2";
-  static constexpr double default_h_over_dx = 1.5;
+  static constexpr double default_h_over_dx = 1.6;
 
   explicit WendlandC2(Scalar h)
       : h_(h), inv_h_(Scalar(1) / h),

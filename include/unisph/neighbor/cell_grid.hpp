@@ -62,6 +62,11 @@ class CellGrid {
       inv_cell_[a] = Scalar(1) / cell_[a];
       ncells *= static_cast<std::size_t>(dims_[a]);
     }
+    // Face distances x - origin - k cell carry rounding of order eps times the magnitude of
+    // the coordinates.
+    for (int a = 0; a < Dim; ++a)
+      cull_slack_ = std::max(cull_slack_, Scalar(8) * std::numeric_limits<Scalar>::epsilon() *
+                                              (std::abs(origin_[a]) + Scalar(dims_[a]) * cell_[a]));
     if (ncells > (std::size_t(1) << 31)) throw ConfigError("cell grid: more than 2^31 cells; increase the spacing or shrink the domain");
     // Morton rank of every cell (dense numbering in Z order).
     std::vector<std::pair<std::uint64_t, Index>> keys(ncells);
@@ -188,14 +193,22 @@ class CellGrid {
   /// order, j comes in ascending order. c is x's cell.
   template <class F>
   void for_each_in_cells(const Stencil& st, const Coord& c, const VecT& x, Scalar reach, F&& f) const {
-    // Distance from x to the lower and upper face of its own cell, per axis.
+    // Distance from x to the lower and upper face of its own cell, per axis. On a periodic axis
+    // x may lie outside [min, max) (x == max, wall samples overhanging a face) while c is
+    // wrapped, so the offset is taken in the unwrapped cell, the one coord() computed before
+    // wrapping.
     VecT lo, hi;
     for (int a = 0; a < Dim; ++a) {
-      lo[a] = x[a] - (origin_[a] + Scalar(c[a]) * cell_[a]);
-      lo[a] = std::clamp(lo[a], Scalar(0), cell_[a]);
+      const Scalar t = x[a] - origin_[a];
+      const Scalar ka = domain_.periodic[a] ? std::floor(t * inv_cell_[a]) : Scalar(c[a]);
+      lo[a] = std::clamp(t - ka * cell_[a], Scalar(0), cell_[a]);
       hi[a] = cell_[a] - lo[a];
     }
-    const Scalar reach2 = reach * reach;
+    // Skip a cell only when it is farther than reach by more than the rounding of these face
+    // distances and of the caller's |x_i - x_j|^2 < reach^2 test, so that culling never drops
+    // a pair the test accepts.
+    const Scalar reach_c = reach + cull_slack_ + Scalar(8) * std::numeric_limits<Scalar>::epsilon() * reach;
+    const Scalar reach2 = reach_c * reach_c;
     for (int k = 0; k < st.count; ++k) {
       Scalar d2 = 0;
       int code = st.code[static_cast<std::size_t>(k)];
@@ -262,6 +275,7 @@ class CellGrid {
 
   Domain<Dim, Scalar> domain_;
   Scalar support_;
+  Scalar cull_slack_ = 0;  ///< rounding bound of the face distances in for_each_in_cells
   Coord dims_{};
   VecT origin_, cell_, inv_cell_, upper_;
   std::vector<Index> rank_;        // Morton rank of each linear cell index
