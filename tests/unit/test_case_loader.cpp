@@ -279,9 +279,9 @@ TEST_CASE("defaults are resolved") {
   CHECK(c.scalar == Precision::float64 && c.solver.method == Method::iisph && c.solver.omega == 0.5);
   CHECK(c.output.formats == std::vector<OutputFormat>{OutputFormat::vtk});
   const Case w = load_case_from_string(base, "t.toml", {"particles.kernel=wendland_c2"});
-  CHECK(w.particles.h_over_dx == 1.5);
+  CHECK(w.particles.h_over_dx == 1.6);
   CHECK((w.particles.h_over_dx == unisph::WendlandC2<2, double>::default_h_over_dx));
-  CHECK(w.walls.at(0).layers == 3);  // support 2h = 3 dx
+  CHECK(w.walls.at(0).layers == 4);  // support 2h = 3.2 dx: ceil gives 4 layers
   const Case e = load_case_from_string(base, "t.toml", {"particles.h_over_dx=1.2", "wall.0.layers=1"});
   CHECK(e.particles.h_over_dx == 1.2 && e.walls.at(0).layers == 1);
   const Case d = load_case_from_string(base, "t.toml", {"solver.method=dfsph", "solver.tolerance=1e-4"});
@@ -404,9 +404,11 @@ TEST_CASE("every case in cases/ loads and round-trips") {
     } catch (const CaseError& e) {
       CHECK_MSG(false, file.string() << ":\n" << e.what());
     }
-    // Every full-resolution case has its small CI variant beside it.
+    // Every full-resolution case has its small CI variant beside it. The stability_* scenes
+    // are CI-sized by design (the stability checks and bench/study_stability.py sweep them).
     const std::string stem = file.stem().string();
-    if (stem.size() < 3 || stem.substr(stem.size() - 3) != "_ci")
+    const bool study_scene = stem.rfind("stability_", 0) == 0;
+    if (!study_scene && (stem.size() < 3 || stem.substr(stem.size() - 3) != "_ci"))
       CHECK_MSG(std::filesystem::exists(dir / (stem + "_ci.toml")), stem << " has no CI variant");
   }
   CHECK_MSG(n >= 6, "only " << n << " cases in " << dir.string());

@@ -33,8 +33,9 @@ class IncompressibleSolver {
   /// Takes the scene by value: a simulation is a value, two never share state.
   IncompressibleSolver(Scene<Dim, Scalar> scene, SolverConfig cfg, LogSink log = {});
 
-  /// Advances one time step (of at most max_dt when > 0, e.g. to land on an end or frame
-  /// time) and returns its statistics.
+  /// Advances one time step and returns its statistics. With max_dt > 0 (the time left to an
+  /// end time) the step never passes it, and when less than two CFL steps are left the last
+  /// two split the remainder, so no step is shorter than half the CFL step.
   const StepStats& step(double max_dt = 0);
 
   double time() const { return t_; }

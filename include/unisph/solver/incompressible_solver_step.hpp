@@ -93,7 +93,14 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
   if (!valid_) rebuild();
   auto& f = scene_.fluid;
   const Index n = f.size();
-  const double dt_d = std::min(choose_dt(), max_dt > 0 ? max_dt : std::numeric_limits<double>::infinity());
+  // A step capped at the time left would be arbitrarily short; a density-type solve then
+  // corrects the accumulated error within it (pressure ~ 1/dt^2) and kicks the fluid. So the
+  // last two steps share what is left: every step is at least half the CFL step.
+  double dt_d = choose_dt();
+  if (max_dt > 0) {
+    if (max_dt <= dt_d) dt_d = max_dt;
+    else if (max_dt < 2 * dt_d) dt_d = 0.5 * max_dt;
+  }
   const Scalar dt = static_cast<Scalar>(dt_d);
 
   auto t0 = Clock::now();

@@ -1,0 +1,25 @@
+# Stability checks (label stability, docs/stability.md): each runs the `unisph` CLI on the small
+# scenes cases/stability_*.toml and asserts a known failure mode where it occurs and its absence
+# where the method should be robust. The full sweeps are bench/study_stability.py. One OpenMP
+# thread per run: ctest runs tests side by side, and two processes spinning two threads each on
+# two cores run 10-20x slower. The checks time nothing.
+if(NOT TARGET unisph_cli OR NOT UNISPH_PYTHON)
+  return()
+endif()
+
+set(stability_work "${CMAKE_CURRENT_BINARY_DIR}/work")
+
+# stability_check(<name> <script stem> <timeout s>): tests/stability/check_<stem>.py UNISPH WORK_DIR
+function(stability_check name stem timeout)
+  unisph_add_test(NAME stability.${name}
+                  COMMAND "${UNISPH_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/check_${stem}.py"
+                  ARGS $<TARGET_FILE:unisph_cli> "${stability_work}/${name}"
+                  LABELS stability TIMEOUT ${timeout}
+                  ENVIRONMENT OMP_NUM_THREADS=1 PYTHONDONTWRITEBYTECODE=1)
+endfunction()
+
+stability_check(relaxed_constraint relaxed_constraint 300)
+stability_check(pressure_noise pressure_noise 300)
+stability_check(relaxation relaxation 300)
+stability_check(step_and_tolerance step_and_tolerance 300)
+stability_check(end_step end_step 300)
