@@ -121,29 +121,6 @@ class CellGrid {
     return c;
   }
 
-  /// Calls f(j) for every bucketed particle j in the 3^Dim cells around coordinate c
-  /// (periodic axes wrap). Cells are visited in a fixed order.
-  template <class F>
-  void for_each_candidate(const Coord& c, F&& f) const {
-    constexpr int nb = Dim == 2 ? 9 : 27;
-    for (int k = 0; k < nb; ++k) {
-      Coord q;
-      bool inside = true;
-      int code = k;
-      for (int a = 0; a < Dim; ++a) {
-        q[a] = c[a] + (code % 3) - 1;
-        code /= 3;
-        if (q[a] < 0 || q[a] >= dims_[a]) {
-          if (!domain_.periodic[a]) { inside = false; break; }
-          q[a] = (q[a] + dims_[a]) % dims_[a];
-        }
-      }
-      if (!inside) continue;
-      const auto r = static_cast<std::size_t>(rank_[static_cast<std::size_t>(linear_of(q))]);
-      for (Index s = cell_start_[r]; s < cell_start_[r + 1]; ++s) f(sorted_[static_cast<std::size_t>(s)]);
-    }
-  }
-
   /// Cell edge / support: 1 + 16 eps (cells + 4). The cell index floor((x - origin) / cell)
   /// is off by up to ~3 ulp of the index (~1.5 eps cells), and a pair accepted by the rounded
   /// test |x_i - x_j|^2 < support^2 may be apart by support (1 + (Dim + 3) eps / 2), so two
@@ -161,6 +138,18 @@ class CellGrid {
     std::array<unsigned char, stencil> code;  ///< base-3 digits: offset + 1 per axis
     int count = 0;
   };
+
+  /// Calls f(j) for every bucketed particle j in the 3^Dim cells around coordinate c
+  /// (periodic axes wrap), cells in ascending Morton rank, without culling.
+  template <class F>
+  void for_each_candidate(const Coord& c, F&& f) const {
+    Stencil st;
+    neighbor_cells(c, st);
+    for (int k = 0; k < st.count; ++k) {
+      const auto r = static_cast<std::size_t>(st.rank[static_cast<std::size_t>(k)]);
+      for (Index s = cell_start_[r]; s < cell_start_[r + 1]; ++s) f(sorted_[static_cast<std::size_t>(s)]);
+    }
+  }
 
   /// The (up to 3^Dim) cells around c, ascending by Morton rank.
   void neighbor_cells(const Coord& c, Stencil& st) const {

@@ -97,8 +97,10 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
   // corrects the accumulated error within it (pressure ~ 1/dt^2) and kicks the fluid. So the
   // last two steps share what is left: every step is at least half the CFL step.
   double dt_d = choose_dt();
+  // (1e-9: an end time that is a whole number of steps must not split the last one in two,
+  // the solve of a shorter step meets the same density tolerance with a coarser pressure.)
   if (max_dt > 0) {
-    if (max_dt <= dt_d) dt_d = max_dt;
+    if (max_dt <= dt_d * (1 + 1e-9)) dt_d = max_dt;
     else if (max_dt < 2 * dt_d) dt_d = 0.5 * max_dt;
   }
   const Scalar dt = static_cast<Scalar>(dt_d);
