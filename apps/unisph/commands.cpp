@@ -1,5 +1,6 @@
 // The commands `unisph run` and `unisph check`: load and check the case, prepare the output
 // directory, run, and map the outcome to messages, summary.json and the exit code.
+#include <optional>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -67,31 +68,38 @@ std::string closing_text(const RunReport& r) {
   return os.str();
 }
 
-}  // namespace
-
-int check_command(const RunOptions& opt) {
-  std::vector<std::string> warnings;
+/// Loads and checks the case for a command, printing its warnings (kept in `warnings` for the
+/// run log); on a case error prints every problem and leaves the exit code in rc.
+std::optional<io::Case> load_for_command(const RunOptions& opt, int& rc, std::vector<std::string>& warnings) {
   io::Case c;
   try {
     c = load_checked(opt, warnings);
   } catch (const io::CaseError& e) {
-    return report_case_error(e);
+    rc = report_case_error(e);
+    return std::nullopt;
   }
   for (const auto& w : warnings) std::fprintf(stderr, "unisph: warning: %s\n", w.c_str());
-  std::fputs(io::to_toml(c).c_str(), stdout);
+  return c;
+}
+
+}  // namespace
+
+int check_command(const RunOptions& opt) {
+  int rc = exit_ok;
+  std::vector<std::string> warnings;
+  const auto c = load_for_command(opt, rc, warnings);
+  if (!c) return rc;
+  std::fputs(io::to_toml(*c).c_str(), stdout);
   return exit_ok;
 }
 
 int run_command(const RunOptions& opt) {
   const double t_start = monotonic_seconds();
+  int load_rc = exit_ok;
   std::vector<std::string> warnings;
-  io::Case c;
-  try {
-    c = load_checked(opt, warnings);
-  } catch (const io::CaseError& e) {
-    return report_case_error(e);
-  }
-  for (const auto& w : warnings) std::fprintf(stderr, "unisph: warning: %s\n", w.c_str());
+  const auto loaded = load_for_command(opt, load_rc, warnings);
+  if (!loaded) return load_rc;
+  const io::Case& c = *loaded;
 
   const fs::path out = opt.output_dir.empty() ? fs::path("out") / opt.case_file.stem() : opt.output_dir;
   const std::string case_text = io::to_toml(c);

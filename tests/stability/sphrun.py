@@ -16,8 +16,8 @@ import math
 import os
 import re
 import shutil
-import struct
 import subprocess
+import sys
 import tomllib
 from pathlib import Path
 
@@ -26,6 +26,9 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
 G = 9.81
+
+sys.path.insert(0, str(HERE.parent / "validation"))  # the one .vtp reader of the test suites
+import vtp  # noqa: E402
 
 
 def read_csv(path):
@@ -272,34 +275,8 @@ class Run:
 
 
 def read_vtp_points(path):
-    """Points (n x 3) of a .vtp frame written by unisph (appended raw binary, optional zlib)."""
-    import zlib
-    data = Path(path).read_bytes()
-    start = data.index(b"<AppendedData")
-    underscore = data.index(b"_", data.index(b">", start)) + 1
-    header = data[:start].decode()
-    m = re.search(r'header_type="(\w+)"', header)
-    hdr = "<Q" if (m is None or m.group(1) == "UInt64") else "<I"
-    hsize = struct.calcsize(hdr)
-    for tag in re.finditer(r"<DataArray ([^>]*)/?>", header):
-        attrs = dict(re.findall(r'(\w+)="([^"]*)"', tag.group(1)))
-        if attrs.get("Name") != "Points" or attrs.get("format") != "appended":
-            continue
-        off = underscore + int(attrs["offset"])
-        dtype = np.dtype({"Float32": "<f4", "Float64": "<f8"}[attrs["type"]])
-        if "compressor=" in header:
-            nblocks = struct.unpack_from(hdr, data, off)[0]
-            sizes = struct.unpack_from(hdr * nblocks, data, off + 3 * hsize)
-            pos = off + (3 + nblocks) * hsize
-            raw = b""
-            for sz in sizes:
-                raw += zlib.decompress(data[pos:pos + sz])
-                pos += sz
-        else:
-            (nbytes,) = struct.unpack_from(hdr, data, off)
-            raw = data[off + hsize: off + hsize + nbytes]
-        return np.frombuffer(raw, dtype=dtype).reshape(-1, 3).astype(float)
-    raise ValueError("%s: no Points array" % path)
+    """Points (n x 3) of a .vtp frame written by unisph (the reader of tests/validation/vtp.py)."""
+    return vtp.read_vtp(path)["points"].astype(float)
 
 
 def unisph_binary(arg=None):
