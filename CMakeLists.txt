@@ -77,6 +77,9 @@ if(UNISPH_NATIVE)
   # translation unit that shares unisph types must be compiled with the same -march.
   target_compile_options(unisph PUBLIC -march=native)
 endif()
+# sqrt without errno: the kernel batch loops (kernel/*.hpp evaluate) vectorise only then; unisph
+# never reads errno from a math function. Public, since the kernels are templates in headers.
+target_compile_options(unisph PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 unisph_target_defaults(unisph)
 set_target_properties(unisph PROPERTIES EXPORT_NAME unisph POSITION_INDEPENDENT_CODE ON)
 

@@ -47,6 +47,7 @@ SolverConfig solver_config(const io::Case& c) {
   cfg.divergence_tolerance = s.divergence_tolerance;
   cfg.max_iterations = s.max_iterations;
   cfg.min_iterations = s.min_iterations;
+  cfg.divergence_min_iterations = s.divergence_min_iterations;
   cfg.warm_start = s.warm_start;
   cfg.clamp_pressure = s.clamp_pressure;
   cfg.boundary_gamma = s.boundary_pressure_gamma;

@@ -448,7 +448,7 @@ void read_case(const toml::value& root, Case& c, Diagnostics& d) {
 
   const Node solver = r.table(top, "solver");
   r.check_keys(solver, {"method", "omega", "tolerance", "divergence_tolerance", "max_iterations",
-                        "min_iterations", "alpha", "warm_start", "boundary_pressure_gamma",
+                        "min_iterations", "divergence_min_iterations", "alpha", "warm_start", "boundary_pressure_gamma",
                         "clamp_pressure"});
   r.choice(solver, "method", words(method_names), c.solver.method);
   r.number(solver, "omega", c.solver.omega);
@@ -456,6 +456,7 @@ void read_case(const toml::value& root, Case& c, Diagnostics& d) {
   r.number(solver, "divergence_tolerance", c.solver.divergence_tolerance);
   r.integer(solver, "max_iterations", c.solver.max_iterations);
   r.integer(solver, "min_iterations", c.solver.min_iterations);
+  r.integer(solver, "divergence_min_iterations", c.solver.divergence_min_iterations);
   r.number(solver, "alpha", c.solver.alpha);
   r.number(solver, "warm_start", c.solver.warm_start);
   r.number(solver, "boundary_pressure_gamma", c.solver.boundary_pressure_gamma);

@@ -241,6 +241,12 @@ void check_solver(Checker& k) {
       s.min_iterations > s.max_iterations)
     k.d.error("solver.min_iterations", std::to_string(s.min_iterations) + " exceeds solver.max_iterations (" +
                                            std::to_string(s.max_iterations) + ")");
+  k.in("solver.divergence_min_iterations", s.divergence_min_iterations, 1, INFINITY, false, false);
+  if (!k.d.bad("solver.divergence_min_iterations") && !k.d.bad("solver.max_iterations") &&
+      s.divergence_min_iterations > s.max_iterations)
+    k.d.error("solver.divergence_min_iterations", std::to_string(s.divergence_min_iterations) +
+                                                      " exceeds solver.max_iterations (" +
+                                                      std::to_string(s.max_iterations) + ")");
   k.in("solver.alpha", s.alpha, 0.0, 1.0, false, false);
   k.in("solver.warm_start", s.warm_start, 0.0, 1.0, false, false);
   k.in("solver.boundary_pressure_gamma", s.boundary_pressure_gamma, 0.0, 2.0, false, false);
@@ -248,7 +254,7 @@ void check_solver(Checker& k) {
   // Method-specific keys: an error in the file, ignored when the method comes from --set (a
   // study switching methods); an unused value is held at its resolved default.
   const bool method_from_set = k.d.was_given("solver.method") && k.d.where("solver.method").from_set();
-  const auto specific = [&](const char* key, Method owner, double& value, double fallback) {
+  const auto specific = [&](const char* key, Method owner, auto& value, auto fallback) {
     const bool given = k.d.was_given(key);
     const bool ignored = method_from_set && !k.d.where(key).from_set();
     if (s.method != owner && given && !k.d.bad("solver.method") && !ignored)
@@ -259,6 +265,7 @@ void check_solver(Checker& k) {
   specific("solver.alpha", Method::iisph_ric, s.alpha,
            s.method == Method::iisph_ric ? s.alpha : Solver{}.alpha);
   specific("solver.divergence_tolerance", Method::dfsph, s.divergence_tolerance, s.tolerance);
+  specific("solver.divergence_min_iterations", Method::dfsph, s.divergence_min_iterations, s.min_iterations);
 }
 
 void check_time(Checker& k) {

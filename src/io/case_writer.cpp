@@ -109,6 +109,7 @@ std::string to_toml(const Case& c) {
   if (c.solver.method == Method::dfsph) w.number("divergence_tolerance", c.solver.divergence_tolerance);
   w.integer("max_iterations", c.solver.max_iterations);
   w.integer("min_iterations", c.solver.min_iterations);
+  if (c.solver.method == Method::dfsph) w.integer("divergence_min_iterations", c.solver.divergence_min_iterations);
   if (c.solver.method == Method::iisph_ric) w.number("alpha", c.solver.alpha);
   w.number("warm_start", c.solver.warm_start);
   w.number("boundary_pressure_gamma", c.solver.boundary_pressure_gamma);

@@ -58,6 +58,12 @@ cli_expect(case.bad_override 2 "--set solver\\.methd: unknown key \\(did you mea
 cli_expect(case.field_for_method 2
            "output\\.fields: \"pressure_divergence\" does not exist for method iisph; valid for iisph: "
            "${case_closing}" -- ${unisph} check "${cases}/tiny_2d.toml" "--set=output.fields=[\"pressure_divergence\"]")
+cli_expect(case.divergence_min_iterations 2
+           "solver\\.divergence_min_iterations: 0 must be >= 1" "${case_closing}"
+           -- ${unisph} check "${cases}/tiny_2d.toml" --set solver.method=dfsph --set solver.divergence_min_iterations=0)
+cli_expect(case.divergence_min_iterations_method 2
+           "solver\\.divergence_min_iterations: is used by method dfsph only" "${case_closing}"
+           -- ${unisph} check "${cases}/tiny_2d.toml" --set solver.divergence_min_iterations=1)
 # Nothing is written for a bad case: the output directory is not even created.
 cli_expect(case.nothing_written --absent work/not_created 2 "${case_closing}"
            -- ${unisph} run "${cases}/out_of_range.toml" -o work/not_created)

@@ -155,19 +155,32 @@ TEST_CASE("blended_alpha_zero_shrinks") {
 }
 
 TEST_CASE("dfsph_divergence_within_tolerance") {
-  SolverConfig c = base_config(Method::dfsph);
-  Solver2 s(dam_break_scene(0.05), c);
-  int checked = 0;
-  while (s.time() < 0.5) {
-    const StepStats& st = s.step();
-    CHECK(st.n_solves == 2);
-    CHECK(std::string(st.solves[1].name) == "divergence");
-    if (st.solves[1].converged) {
-      CHECK_MSG(st.solves[1].error <= c.divergence_tolerance, "step " << st.step << " error " << st.solves[1].error);
-      ++checked;
+  // Both minimum iteration counts: method.md's 2, and the peer's 1 (divergence_min_iterations),
+  // which must meet the same tolerance on every step with fewer iterations.
+  double mean_iterations[2] = {0, 0};
+  for (int min_it : {2, 1}) {
+    SolverConfig c = base_config(Method::dfsph);
+    c.divergence_min_iterations = min_it;
+    Solver2 s(dam_break_scene(0.05), c);
+    int checked = 0, below_two = 0;
+    while (s.time() < 0.5) {
+      const StepStats& st = s.step();
+      CHECK(st.n_solves == 2);
+      CHECK(std::string(st.solves[1].name) == "divergence");
+      CHECK_MSG(st.solves[1].iterations >= min_it, "step " << st.step << ": " << st.solves[1].iterations << " iterations");
+      CHECK_MSG(st.solves[0].iterations >= c.min_iterations, "density solve ran " << st.solves[0].iterations);
+      if (st.solves[1].iterations < 2) ++below_two;
+      if (st.solves[1].converged) {
+        CHECK_MSG(st.solves[1].error <= c.divergence_tolerance, "step " << st.step << " error " << st.solves[1].error);
+        ++checked;
+      }
     }
+    CHECK(checked == s.steps());  // every divergence solve converged
+    if (min_it == 1) CHECK_MSG(below_two > 0, "divergence_min_iterations = 1 never stopped after one iteration");
+    mean_iterations[min_it - 1] = s.summary().solves[1].mean_iterations;
   }
-  CHECK(checked == s.steps());  // every divergence solve converged
+  std::printf("divergence iterations per step: min 2: %.2f, min 1: %.2f\n", mean_iterations[1], mean_iterations[0]);
+  CHECK(mean_iterations[0] < mean_iterations[1]);
 }
 
 TEST_CASE("kmax_warnings_counted") {

@@ -5,6 +5,7 @@
 /// the same neighbourhood as one in the interior (walls as thick as the kernel support).
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Geometry>  // cross product of the plane tangents
@@ -16,11 +17,14 @@ namespace unisph {
 
 namespace detail {
 
-/// Coordinates lo + (k + 1/2) dx below hi (with a tolerance of 1e-6 dx).
+/// Coordinates lo + (k + 1/2) dx below hi (with a tolerance of 1e-6 dx plus the rounding of
+/// (hi - lo) / dx: in float, a box of 39 spacings of 0.025 measures 38.99998 spacings).
 template <class Scalar>
 std::vector<Scalar> lattice_1d(Scalar lo, Scalar hi, Scalar dx) {
   std::vector<Scalar> c;
-  const auto n = static_cast<long>(std::floor((hi - lo) / dx + Scalar(1e-6)));
+  const Scalar spacings = (hi - lo) / dx;
+  const Scalar tol = Scalar(1e-6) + Scalar(16) * std::numeric_limits<Scalar>::epsilon() * std::abs(spacings);
+  const auto n = static_cast<long>(std::floor(spacings + tol));
   for (long k = 0; k < n; ++k) c.push_back(lo + (Scalar(k) + Scalar(0.5)) * dx);
   return c;
 }

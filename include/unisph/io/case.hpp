@@ -189,6 +189,7 @@ struct Solver {
   double divergence_tolerance = 1e-3;  ///< dfsph: (0, 0.1]; resolved: defaults to tolerance
   int max_iterations = 100;            ///< >= 2, >= min_iterations
   int min_iterations = 2;              ///< >= 1
+  int divergence_min_iterations = 2;   ///< dfsph: >= 1; resolved: defaults to min_iterations
   double alpha = 0.2;                  ///< iisph-ric: relaxation factor, [0, 1] (density error ~ tolerance/alpha)
   double warm_start = 0.5;             ///< p^0 = warm_start * p(previous step), [0, 1]
   double boundary_pressure_gamma = 2.0;  ///< gamma of the boundary pressure term, [0, 2]; 2 = mirrored p_b = p_i

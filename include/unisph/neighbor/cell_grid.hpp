@@ -153,7 +153,8 @@ class CellGrid {
 
   /// The (up to 3^Dim) cells around c, ascending by Morton rank.
   void neighbor_cells(const Coord& c, Stencil& st) const {
-    std::array<std::pair<Index, int>, stencil> cells;
+    // Keys rank << 8 | stencil code, insertion-sorted (27 keys, cheaper than std::sort).
+    std::array<std::uint64_t, stencil> keys;
     int count = 0;
     for (int k = 0; k < stencil; ++k) {
       Coord q;
@@ -167,13 +168,20 @@ class CellGrid {
           q[a] = (q[a] + dims_[a]) % dims_[a];
         }
       }
-      if (inside) cells[static_cast<std::size_t>(count++)] = {rank_[static_cast<std::size_t>(linear_of(q))], k};
+      if (!inside) continue;
+      const std::uint64_t key =
+          (static_cast<std::uint64_t>(rank_[static_cast<std::size_t>(linear_of(q))]) << 8) | static_cast<std::uint64_t>(k);
+      int m = count++;
+      while (m > 0 && keys[static_cast<std::size_t>(m - 1)] > key) {
+        keys[static_cast<std::size_t>(m)] = keys[static_cast<std::size_t>(m - 1)];
+        --m;
+      }
+      keys[static_cast<std::size_t>(m)] = key;
     }
-    std::sort(cells.begin(), cells.begin() + count);
     st.count = count;
     for (int n = 0; n < count; ++n) {
-      st.rank[static_cast<std::size_t>(n)] = cells[static_cast<std::size_t>(n)].first;
-      st.code[static_cast<std::size_t>(n)] = static_cast<unsigned char>(cells[static_cast<std::size_t>(n)].second);
+      st.rank[static_cast<std::size_t>(n)] = static_cast<Index>(keys[static_cast<std::size_t>(n)] >> 8);
+      st.code[static_cast<std::size_t>(n)] = static_cast<unsigned char>(keys[static_cast<std::size_t>(n)] & 0xff);
     }
   }
 
@@ -212,6 +220,16 @@ class CellGrid {
       const Index* p = sorted_.data() + cell_start_[r];
       const Index* e = sorted_.data() + cell_start_[r + 1];
       for (; p != e; ++p) f(*p);
+    }
+  }
+
+  /// Calls f(first, last) with the bucketed particle indices of each stencil cell, cells in
+  /// stencil (ascending Morton rank) order, without culling.
+  template <class F>
+  void for_each_cell_range(const Stencil& st, F&& f) const {
+    for (int k = 0; k < st.count; ++k) {
+      const auto r = static_cast<std::size_t>(st.rank[static_cast<std::size_t>(k)]);
+      f(sorted_.data() + cell_start_[r], sorted_.data() + cell_start_[r + 1]);
     }
   }
 

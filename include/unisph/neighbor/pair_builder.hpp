@@ -4,12 +4,21 @@
 /// build_neighbor_list + compute_pair_kernels make three sweeps (count, fill, kernels) and
 /// sort every row. This builder makes one: fixed blocks of target particles append their rows
 /// to per-block buffers that persist between calls, and a copy pass packs them into CSR.
-/// When the targets are the sources in cell order (ParticleSet::reorder with the grid's order()
-/// just before the grid was built), visiting the neighbour cells in ascending Morton rank
-/// yields ascending j without a sort; otherwise rows are sorted. The block layout does not
-/// depend on the thread count, so the table is bitwise identical for any number of threads.
+///
+/// Targets that share a cell (consecutive targets in cell order) share one candidate set: the
+/// positions of every source in the 3^Dim cells around it, gathered once into per-axis arrays.
+/// Each target then tests all candidates in a branch-free loop the compiler vectorises, keeps
+/// the indices that pass (|x_i - x_j| < support, stable compaction) and evaluates the kernel
+/// for those only. Testing every candidate this way is cheaper than culling cells per particle.
+/// When the sources are in cell order (ParticleSet::reorder with the grid's order() just before
+/// the grid was built), the candidates come in ascending j, so rows need no sort; otherwise rows
+/// are sorted. The block layout does not depend on the thread count, so the table is bitwise
+/// identical for any number of threads.
 #include <algorithm>
-#include <numeric>
+#include <array>
+#include <bit>
+#include <cstdint>
+#include <cstring>
 #include <span>
 #include <vector>
 
@@ -24,6 +33,7 @@ class PairBuilder {
  public:
   using VecT = Vec<Dim, Scalar>;
   static constexpr Index block = 512;
+  static_assert(std::endian::native == std::endian::little, "the candidate flags are read as little-endian words");
 
   /// Fills `t` with the pairs |x_i - x_j| < support between targets i and sources j (grid over
   /// the sources), self pairs excluded when `same_set`. `sorted_sources`: the sources are in
@@ -31,47 +41,209 @@ class PairBuilder {
   template <class Kernel>
   void build(const CellGrid<Dim, Scalar>& grid, const Kernel& kernel, std::span<const VecT> sources,
              std::span<const VecT> targets, bool same_set, bool sorted_sources, PairTable<Dim, Scalar>& t) {
+    if (grid.domain().any_periodic()) build_impl<true>(grid, kernel, sources, targets, same_set, sorted_sources, t);
+    else build_impl<false>(grid, kernel, sources, targets, same_set, sorted_sources, t);
+  }
+
+  std::size_t bytes() const {
+    std::size_t b = 0;
+    for (const auto& buf : blocks_) b += buf.bytes();
+    return b;
+  }
+
+ private:
+  struct Buffer {
+    // The rows of this block.
+    std::vector<Index> j;
+    std::vector<Scalar> w;
+    std::vector<VecT> g;
+    std::vector<Scalar> f;  // dW/dr / r
+    std::size_t size = 0;
+    // The candidate set of the current cell and the per-target scratch.
+    std::array<std::vector<Scalar>, Dim> cx;
+    std::vector<Index> cj;
+    std::vector<Scalar> r2;
+    std::vector<Index> keep;
+    std::vector<unsigned char> flag;
+    std::vector<Scalar> r2s;  // survivors' r^2
+
+    void reserve_rows(std::size_t more) {
+      if (size + more <= j.size()) return;
+      const std::size_t cap = std::max<std::size_t>(2 * j.size(), size + more);
+      j.resize(cap);
+      w.resize(cap);
+      g.resize(cap);
+      f.resize(cap);
+    }
+    void reserve_candidates(std::size_t n) {
+      if (n <= cj.size()) return;
+      const std::size_t cap = std::max<std::size_t>(2 * cj.size(), n);
+      for (auto& c : cx) c.resize(cap);
+      cj.resize(cap);
+      r2.resize(cap);
+      keep.resize(cap);
+      flag.resize(cap + 8);
+      r2s.resize(cap);
+    }
+    /// Insertion sort of one row by j (rows are short, and nearly sorted between reorders).
+    void sort_row(std::size_t b, std::size_t e) {
+      for (std::size_t k = b + 1; k < e; ++k) {
+        const Index jk = j[k];
+        const Scalar wk = w[k];
+        const VecT gk = g[k];
+        const Scalar fk = f[k];
+        std::size_t m = k;
+        while (m > b && j[m - 1] > jk) {
+          j[m] = j[m - 1];
+          w[m] = w[m - 1];
+          g[m] = g[m - 1];
+          f[m] = f[m - 1];
+          --m;
+        }
+        j[m] = jk;
+        w[m] = wk;
+        g[m] = gk;
+        f[m] = fk;
+      }
+    }
+    std::size_t bytes() const {
+      std::size_t b = j.capacity() * sizeof(Index) + (w.capacity() + f.capacity()) * sizeof(Scalar) + g.capacity() * sizeof(VecT);
+      for (const auto& c : cx) b += c.capacity() * sizeof(Scalar);
+      return b + (cj.capacity() + keep.capacity()) * sizeof(Index) + (r2.capacity() + r2s.capacity()) * sizeof(Scalar) +
+             flag.capacity();
+    }
+  };
+
+  template <bool Periodic, class Kernel>
+  void build_impl(const CellGrid<Dim, Scalar>& grid, const Kernel& kernel, std::span<const VecT> sources,
+                  std::span<const VecT> targets, bool same_set, bool sorted_sources, PairTable<Dim, Scalar>& t) {
     const Index n = static_cast<Index>(targets.size());
     const Index nblocks = (n + block - 1) / block;
     if (static_cast<Index>(blocks_.size()) < nblocks) blocks_.resize(static_cast<std::size_t>(nblocks));
     t.list.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
     const Scalar r2max = grid.support() * grid.support();
     const auto& dom = grid.domain();
-    const bool periodic = dom.any_periodic();
+    // Minimum image per axis, as Domain::delta: len = 0 marks a non-periodic axis.
+    std::array<Scalar, Dim> len{}, half{};
+    if constexpr (Periodic)
+      for (int a = 0; a < Dim; ++a)
+        if (dom.periodic[a]) {
+          len[a] = dom.max[a] - dom.min[a];
+          half[a] = Scalar(0.5) * len[a];
+        }
+    const VecT* src = sources.data();
 
     parallel_for(nblocks, [&](Index bk) {
       Buffer& buf = blocks_[static_cast<std::size_t>(bk)];
-      buf.clear();
+      buf.size = 0;
+      const Scalar lim = r2max;  // a local: the byte stores below could alias a captured reference
       const Index end = std::min(n, (bk + 1) * block);
       typename CellGrid<Dim, Scalar>::Coord last{};
       typename CellGrid<Dim, Scalar>::Stencil stencil;
       bool have = false;
+      Index nc = 0;
       for (Index i = bk * block; i < end; ++i) {
         const VecT xi = targets[static_cast<std::size_t>(i)];
-        const std::size_t row_begin = buf.j.size();
         const auto c = grid.coord(xi);
-        if (!have || c != last) {  // particles in cell order share their stencil
+        if (!have || c != last) {  // targets in cell order share their candidates
           grid.neighbor_cells(c, stencil);
           last = c;
           have = true;
+          nc = 0;
+          grid.for_each_cell_range(stencil, [&](const Index* p, const Index* e) {
+            buf.reserve_candidates(static_cast<std::size_t>(nc + (e - p)));
+            for (; p != e; ++p, ++nc) {
+              const VecT& xj = src[*p];
+              for (int a = 0; a < Dim; ++a) buf.cx[static_cast<std::size_t>(a)][static_cast<std::size_t>(nc)] = xj[a];
+              buf.cj[static_cast<std::size_t>(nc)] = *p;
+            }
+          });
         }
-        const VecT* src = sources.data();
-        grid.for_each_in_cells(stencil, c, xi, grid.support(), [&](Index j) {
-          VecT d;
-          if (periodic) d = dom.delta(xi, src[j]);
-          else
-            for (int a = 0; a < Dim; ++a) d[a] = xi[a] - src[j][a];
-          Scalar r2 = d[0] * d[0];
-          for (int a = 1; a < Dim; ++a) r2 += d[a] * d[a];
-          if (!(r2 < r2max) || (same_set && j == i)) return;
-          const Scalar r = std::sqrt(r2);
-          buf.j.push_back(j);
-          buf.w.push_back(kernel.w(r));
-          buf.g.push_back(d * kernel.dw_over_r(r));
-        });
-        const std::size_t row_end = buf.j.size();
-        if (!sorted_sources) buf.sort_row(row_begin, row_end);
-        t.list.offsets[static_cast<std::size_t>(i) + 1] = static_cast<Index>(row_end - row_begin);
+        const std::size_t row_begin = buf.size;
+        if (nc > 0) {
+          // Squared distances to every candidate (same arithmetic as Domain::delta and the
+          // reference builders: d = x_i - x_j per axis, then the minimum image).
+          Scalar* r2 = buf.r2.data();
+          const Scalar* cxs[Dim];
+          for (int a = 0; a < Dim; ++a) cxs[a] = buf.cx[static_cast<std::size_t>(a)].data();
+          bool wrapped = false;
+          if constexpr (Periodic)
+            for (int a = 0; a < Dim; ++a) wrapped = wrapped || len[a] > 0;
+          if (!wrapped) {
+            for (Index k = 0; k < nc; ++k) {
+              Scalar s = 0;
+              for (int a = 0; a < Dim; ++a) {
+                const Scalar d = xi[a] - cxs[a][k];
+                s += d * d;
+              }
+              r2[k] = s;
+            }
+          } else {
+            for (Index k = 0; k < nc; ++k) r2[k] = 0;
+            for (int a = 0; a < Dim; ++a) {
+              const Scalar xa = xi[a], L = len[a], H = half[a];
+              const Scalar* cxa = cxs[a];
+              if (L > 0)
+                for (Index k = 0; k < nc; ++k) {
+                  Scalar d = xa - cxa[k];
+                  d = d > H ? d - L : (d < -H ? d + L : d);
+                  r2[k] += d * d;
+                }
+              else
+                for (Index k = 0; k < nc; ++k) {
+                  const Scalar d = xa - cxa[k];
+                  r2[k] += d * d;
+                }
+            }
+          }
+          // Inside-support flags, one byte per candidate (padded to whole words with zeros),
+          // then the set bytes word by word: most words are empty, far cells fail as a whole.
+          unsigned char* flag = buf.flag.data();
+          for (Index k = 0; k < nc; ++k) flag[k] = r2[k] < lim;
+          const Index nwords = (nc + 7) / 8;
+          for (Index k = nc; k < 8 * nwords; ++k) flag[k] = 0;
+          Index* keep = buf.keep.data();
+          const Index* cj = buf.cj.data();
+          Index nk = 0;
+          for (Index wd = 0; wd < nwords; ++wd) {
+            std::uint64_t bits;
+            std::memcpy(&bits, flag + 8 * wd, 8);
+            while (bits) {
+              const Index k = 8 * wd + static_cast<Index>(std::countr_zero(bits) >> 3);
+              bits &= bits - 1;
+              if (same_set && cj[k] == i) continue;
+              keep[nk++] = k;
+            }
+          }
+          buf.reserve_rows(static_cast<std::size_t>(nk));
+          Index* out_j = buf.j.data() + buf.size;
+          Scalar* out_w = buf.w.data() + buf.size;
+          VecT* out_g = buf.g.data() + buf.size;
+          // Gather the survivors, then evaluate the kernel in a loop of its own (vectorisable:
+          // no indirection), then scale the offsets by dW/dr / r.
+          Scalar* rr = buf.r2s.data();
+          Scalar* f = buf.f.data() + buf.size;
+          for (Index m = 0; m < nk; ++m) {
+            const Index k = keep[m];
+            out_j[m] = cj[k];
+            rr[m] = r2[k];
+          }
+          kernel.evaluate(rr, out_w, f, nk);
+          for (Index m = 0; m < nk; ++m) {
+            const Index k = keep[m];
+            VecT d;
+            for (int a = 0; a < Dim; ++a) {
+              Scalar da = xi[a] - cxs[a][k];
+              if constexpr (Periodic)
+                if (len[a] > 0) da = da > half[a] ? da - len[a] : (da < -half[a] ? da + len[a] : da);
+              d[a] = da;
+            }
+            out_g[m] = d * f[m];
+          }
+          buf.size += static_cast<std::size_t>(nk);
+          if (!sorted_sources) buf.sort_row(row_begin, buf.size);
+        }
+        t.list.offsets[static_cast<std::size_t>(i) + 1] = static_cast<Index>(buf.size - row_begin);
       }
     });
     for (Index i = 0; i < n; ++i) t.list.offsets[static_cast<std::size_t>(i) + 1] += t.list.offsets[static_cast<std::size_t>(i)];
@@ -81,48 +253,14 @@ class PairBuilder {
     t.grad_w.resize(nnz);
     parallel_for(nblocks, [&](Index bk) {
       const Buffer& buf = blocks_[static_cast<std::size_t>(bk)];
-      const auto at = static_cast<std::size_t>(t.list.offsets[static_cast<std::size_t>(bk * block)]);
-      std::copy(buf.j.begin(), buf.j.end(), t.list.indices.begin() + static_cast<std::ptrdiff_t>(at));
-      std::copy(buf.w.begin(), buf.w.end(), t.w.begin() + static_cast<std::ptrdiff_t>(at));
-      std::copy(buf.g.begin(), buf.g.end(), t.grad_w.begin() + static_cast<std::ptrdiff_t>(at));
+      const auto at = static_cast<std::ptrdiff_t>(t.list.offsets[static_cast<std::size_t>(bk * block)]);
+      const auto sz = static_cast<std::ptrdiff_t>(buf.size);
+      std::copy(buf.j.begin(), buf.j.begin() + sz, t.list.indices.begin() + at);
+      std::copy(buf.w.begin(), buf.w.begin() + sz, t.w.begin() + at);
+      std::copy(buf.g.begin(), buf.g.begin() + sz, t.grad_w.begin() + at);
     });
   }
 
-  std::size_t bytes() const {
-    std::size_t b = 0;
-    for (const auto& buf : blocks_) b += buf.j.capacity() * sizeof(Index) + buf.w.capacity() * sizeof(Scalar) + buf.g.capacity() * sizeof(VecT);
-    return b;
-  }
-
- private:
-  struct Buffer {
-    std::vector<Index> j;
-    std::vector<Scalar> w;
-    std::vector<VecT> g;
-    void clear() {
-      j.clear();
-      w.clear();
-      g.clear();
-    }
-    /// Insertion sort of one row by j (rows are short, and nearly sorted between reorders).
-    void sort_row(std::size_t b, std::size_t e) {
-      for (std::size_t k = b + 1; k < e; ++k) {
-        const Index jk = j[k];
-        const Scalar wk = w[k];
-        const VecT gk = g[k];
-        std::size_t m = k;
-        while (m > b && j[m - 1] > jk) {
-          j[m] = j[m - 1];
-          w[m] = w[m - 1];
-          g[m] = g[m - 1];
-          --m;
-        }
-        j[m] = jk;
-        w[m] = wk;
-        g[m] = gk;
-      }
-    }
-  };
   std::vector<Buffer> blocks_;
 };
 

@@ -115,7 +115,8 @@ class IncompressibleSolver {
   std::int64_t searches_ = 0;
   // Scratch, sized to the fluid count.
   std::vector<VecT> a_, a_p_, wall_grad_, normals_, grad_sum_, m_a_;
-  std::vector<Scalar> drho_, source_, a_ii_, p_rho2_, residual_, q_;
+  std::vector<Scalar> drho_, source_, a_ii_, diag0_, p_rho2_, residual_, q_;
+  bool diagonal_valid_ = false;  ///< diag0_ and grad_sum_ belong to the current neighbour search
   std::vector<Scalar> psi_;  // Psi_b = rho0 V_b of the boundary samples
   double t_ = 0;
   StepStats last_;
@@ -146,7 +147,7 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
   if (cfg_.solves.empty() || cfg_.solves.size() > 2) throw ConfigError("solver: a formulation has one or two solves");
   if (!(cfg_.omega > 0 && cfg_.omega <= 1)) throw ConfigError("solver: omega must be in (0, 1]");
   if (!(cfg_.tolerance > 0) || !(cfg_.divergence_tolerance > 0)) throw ConfigError("solver: tolerances must be positive");
-  if (cfg_.max_iterations < 1 || cfg_.min_iterations < 1) throw ConfigError("solver: iteration bounds must be >= 1");
+  if (cfg_.max_iterations < 1 || cfg_.min_iterations < 1 || cfg_.divergence_min_iterations < 1) throw ConfigError("solver: iteration bounds must be >= 1");
   if (!(cfg_.dt_fixed > 0) && !(cfg_.dt_min > 0 && cfg_.dt_min <= cfg_.dt_max)) throw ConfigError("solver: need 0 < dt_min <= dt_max");
   auto& f = scene_.fluid;
   rho_ = f.add_scalar("density", "kg/m^3", role_output);
@@ -160,6 +161,7 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
   drho_.resize(n);
   source_.resize(n);
   a_ii_.resize(n);
+  diag0_.resize(n);
   p_rho2_.resize(n);
   residual_.resize(n);
   q_.resize(n);
@@ -225,6 +227,7 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::rebuild() {
   last_.time.density += seconds(t1, t2);
   ++searches_;
   valid_ = true;
+  diagonal_valid_ = false;
 }
 
 }  // namespace unisph

@@ -59,6 +59,15 @@ SolveStats IncompressibleSolver<Dim, Scalar, Kernel>::pressure_solve(std::size_t
   const auto m = std::span<const Scalar>(f[scene_.mass]);
   const auto rho = std::span<const Scalar>(f[rho_]);
   compute_density_rate<Dim, Scalar>(ff_, wall_view(), m, f.v(), drho_);
+  if (!diagonal_valid_) {
+    // Once per neighbour search: the divergence solve of a step and the density solve of the
+    // next one run at the same positions and densities.
+    const Scalar gamma = static_cast<Scalar>(cfg_.boundary_gamma);
+    parallel_for(f.size(), [&](Index i) {
+      diag0_[i] = ppe_diagonal_row(i, ff_, wall_grad_[i], m, rho, Scalar(1), gamma, &grad_sum_[i]);
+    });
+    diagonal_valid_ = true;
+  }
   JacobiSystem<Dim, Scalar> sys;
   sys.ff = &ff_;
   sys.wall_grad = wall_grad_;
@@ -69,6 +78,7 @@ SolveStats IncompressibleSolver<Dim, Scalar, Kernel>::pressure_solve(std::size_t
   sys.rho0 = scene_.rho0;
   sys.gamma = static_cast<Scalar>(cfg_.boundary_gamma);
   sys.source = source_;
+  sys.diag0 = diag0_;
   sys.a_ii = a_ii_;
   sys.p_rho2 = p_rho2_;
   sys.residual = residual_;
@@ -77,7 +87,8 @@ SolveStats IncompressibleSolver<Dim, Scalar, Kernel>::pressure_solve(std::size_t
   sys.m_a = m_a_;
   sys.q = q_;
   const Source& src = cfg_.solves[k];
-  JacobiControl ctl{cfg_.omega, is_divergence(src) ? cfg_.divergence_tolerance : cfg_.tolerance, cfg_.min_iterations,
+  JacobiControl ctl{cfg_.omega, is_divergence(src) ? cfg_.divergence_tolerance : cfg_.tolerance,
+                    is_divergence(src) ? cfg_.divergence_min_iterations : cfg_.min_iterations,
                     cfg_.max_iterations, cfg_.warm_start, cfg_.clamp_pressure};
   const auto p = f[p_solve_[k]];
   const SolveStats st = std::visit([&](const auto& policy) { return relaxed_jacobi<Dim, Scalar>(policy, sys, ctl, p); }, src);
@@ -228,7 +239,7 @@ std::size_t IncompressibleSolver<Dim, Scalar, Kernel>::bytes() const {
                   wall_grid_.bytes();
   b += (a_.capacity() + a_p_.capacity() + wall_grad_.capacity() + normals_.capacity() + grad_sum_.capacity() +
         m_a_.capacity()) * sizeof(VecT);
-  b += (drho_.capacity() + source_.capacity() + a_ii_.capacity() + p_rho2_.capacity() + residual_.capacity() + q_.capacity() +
+  b += (drho_.capacity() + source_.capacity() + a_ii_.capacity() + diag0_.capacity() + p_rho2_.capacity() + residual_.capacity() + q_.capacity() +
         psi_.capacity()) * sizeof(Scalar);
   return b;
 }

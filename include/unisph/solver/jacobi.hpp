@@ -18,10 +18,13 @@ struct JacobiSystem {
   std::span<const Vec<Dim, Scalar>> wall_grad;  ///< sum_b Psi_b gradW_ib
   std::span<const Scalar> m, rho, drho_dt;
   Scalar dt = 0, rho0 = 0, gamma = 1;
+  /// a_ii / dt^2 and G_i = sum_j m_j gradW_ij (ppe_diagonal_row with dt = 1): they depend on
+  /// the positions and densities only, so solves at the same positions share them.
+  std::span<const Scalar> diag0;
+  std::span<const Vec<Dim, Scalar>> grad_sum;
   // scratch
   std::span<Scalar> source, a_ii, p_rho2, residual;
   std::span<Vec<Dim, Scalar>> a_p;
-  std::span<Vec<Dim, Scalar>> grad_sum;  ///< scratch: G_i = sum_j m_j gradW_ij
   std::span<Vec<Dim, Scalar>> m_a;       ///< scratch: m_i a_i^p
   std::span<Scalar> q;                   ///< scratch: m_i p_i / rho_i^2
 };
@@ -57,11 +60,11 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
   st.name = Policy::name;
   if (n == 0) return st;
 
-  // Source, diagonal and G_i = sum_j m_j gradW_ij (fixed during the solve). The reference
-  // |a_ii| scales the threshold below which a particle (isolated, spray) gets zero pressure.
+  // Source and diagonal (fixed during the solve). The reference |a_ii| scales the threshold
+  // below which a particle (isolated, spray) gets zero pressure.
   const Scalar aii_max = parallel_max<Scalar>(n, Scalar(0), [&](Index i) {
     sys.source[i] = policy(ctx, i);
-    sys.a_ii[i] = ppe_diagonal_row(i, ff, sys.wall_grad[i], sys.m, sys.rho, dt2, sys.gamma, &sys.grad_sum[i]);
+    sys.a_ii[i] = dt2 * sys.diag0[i];
     return -sys.a_ii[i];
   });
   const Scalar aii_min = Scalar(1e-6) * aii_max;
