@@ -133,7 +133,9 @@ class PairBuilder {
         }
     const VecT* src = sources.data();
 
-    parallel_for(nblocks, [&](Index bk) {
+    // Blocks differ in cost (dense and sparse regions): hand them out dynamically. Each block
+    // writes only its own buffer, so the table does not depend on the schedule.
+    parallel_for_dynamic(nblocks, [&](Index bk) {
       Buffer& buf = blocks_[static_cast<std::size_t>(bk)];
       buf.size = 0;
       const Scalar lim = r2max;  // a local: the byte stores below could alias a captured reference
