@@ -9,6 +9,8 @@
 //   list     build_neighbor_list (count / scan / fill, rows sorted)
 //   kernels  compute_pair_kernels (W_ij and grad W_ij of every pair)
 //   builder  PairBuilder::build (the solver's single pass: list + kernels, no sort)
+//   portable the same with PairBuilder::simd = false (no AVX-512 candidate selection; equal to
+//            builder where the CPU lacks AVX-512 or the scalar is double)
 // and neighbours per particle, bytes per particle of the CSR list (offsets + indices) and of
 // the whole pair table (list + W + grad W). Threads: OMP_NUM_THREADS.
 #include <algorithm>
@@ -35,7 +37,7 @@ namespace {
 struct Row {
   const char* scalar;
   long n;
-  double nbrs, grid_ns, list_ns, kernels_ns, builder_ns, list_bytes, table_bytes;
+  double nbrs, grid_ns, list_ns, kernels_ns, builder_ns, portable_ns, list_bytes, table_bytes;
 };
 
 template <class F>
@@ -77,7 +79,7 @@ Row measure(long target_n, int reps, double h_over_dx) {
     for (Index i : grid.order()) sorted.push_back(x[static_cast<std::size_t>(i)]);
     x.swap(sorted);
   }
-  Row row{std::is_same_v<Scalar, float> ? "float" : "double", long(n), 0, 0, 0, 0, 0, 0, 0};
+  Row row{std::is_same_v<Scalar, float> ? "float" : "double", long(n), 0, 0, 0, 0, 0, 0, 0, 0};
   const double per = 1e9 / double(n);
   row.grid_ns = per * best_seconds(reps, [&] { grid.build(x); });
   PairTable<3, Scalar> t;
@@ -96,6 +98,14 @@ Row measure(long target_n, int reps, double h_over_dx) {
     });
     // The two builders sum the squared distance in different orders, so a pair within an ulp of
     // the support (where W is ~0) may be in one table only.
+    PairTable<3, Scalar> tp;
+    PairBuilder<3, Scalar> portable;
+    portable.simd = false;
+    row.portable_ns = per * best_seconds(reps, [&] {
+      portable.build(grid, kernel, std::span<const V>(x), std::span<const V>(x), true, true, tp);
+    });
+    if (tp.list.indices != tb.list.indices || tp.w != tb.w)
+      std::fprintf(stderr, "error: N = %d: the AVX-512 and portable selections differ\n", n);
     if (tb.nnz() != t.nnz())
       std::fprintf(stderr, "note: N = %d: PairBuilder %d pairs, build_neighbor_list %d (pairs at the support, decided by rounding)\n", n, tb.nnz(), t.nnz());
   }
@@ -117,8 +127,8 @@ int main(int argc, char** argv) {
   std::printf("bench_neighbors: 3D cubic lattice, jitter +-0.05 dx, Morton-ordered; %s kernel, h = %.2f dx "
               "(support %.1f dx); best of %d; threads = %d\n",
               cubic ? "cubic spline" : "Wendland C2", ratio, 2 * ratio, reps, max_threads());
-  std::printf("%-7s %9s %8s %10s %10s %12s %12s %9s %10s\n", "scalar", "N", "nbrs/p", "grid ns/p", "list ns/p",
-              "kernels ns/p", "builder ns/p", "list B/p", "table B/p");
+  std::printf("%-7s %9s %8s %10s %10s %12s %12s %13s %9s %10s\n", "scalar", "N", "nbrs/p", "grid ns/p", "list ns/p",
+              "kernels ns/p", "builder ns/p", "portable ns/p", "list B/p", "table B/p");
   const long sizes[] = {10000, 30000, 100000, 300000, 1000000};
   for (int s = 0; s < 2; ++s) {
     for (long n : sizes) {
@@ -127,8 +137,8 @@ int main(int argc, char** argv) {
                                     : measure<float, WendlandC2<3, float>>(n, reps, ratio))
                            : (cubic ? measure<double, CubicSpline<3, double>>(n, reps, ratio)
                                     : measure<double, WendlandC2<3, double>>(n, reps, ratio));
-      std::printf("%-7s %9ld %8.1f %10.1f %10.1f %12.1f %12.1f %9.1f %10.1f\n", r.scalar, r.n, r.nbrs, r.grid_ns,
-                  r.list_ns, r.kernels_ns, r.builder_ns, r.list_bytes, r.table_bytes);
+      std::printf("%-7s %9ld %8.1f %10.1f %10.1f %12.1f %12.1f %13.1f %9.1f %10.1f\n", r.scalar, r.n, r.nbrs,
+                  r.grid_ns, r.list_ns, r.kernels_ns, r.builder_ns, r.portable_ns, r.list_bytes, r.table_bytes);
       std::fflush(stdout);
     }
   }

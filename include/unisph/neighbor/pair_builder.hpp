@@ -20,10 +20,12 @@
 #include <cstdint>
 #include <cstring>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "unisph/neighbor/cell_grid.hpp"
 #include "unisph/neighbor/neighbor_list.hpp"
+#include "unisph/neighbor/select_avx512.hpp"
 #include "unisph/util/parallel.hpp"
 
 namespace unisph {
@@ -44,6 +46,10 @@ class PairBuilder {
     if (grid.domain().any_periodic()) build_impl<true>(grid, kernel, sources, targets, same_set, sorted_sources, t);
     else build_impl<false>(grid, kernel, sources, targets, same_set, sorted_sources, t);
   }
+
+  /// Select candidates with AVX-512 where the CPU has it (3D float scenes without periodic
+  /// axes); false forces the portable loops (the tests compare both).
+  bool simd = true;
 
   std::size_t bytes() const {
     std::size_t b = 0;
@@ -80,8 +86,8 @@ class PairBuilder {
       const std::size_t cap = std::max<std::size_t>(2 * cj.size(), n);
       for (auto& c : cx) c.resize(cap);
       cj.resize(cap);
-      r2.resize(cap);
-      keep.resize(cap);
+      r2.resize(cap + 16);  // the AVX-512 selection writes whole vectors of 16
+      keep.resize(cap + 16);
       flag.resize(cap + 8);
       r2s.resize(cap);
     }
@@ -114,6 +120,63 @@ class PairBuilder {
     }
   };
 
+  /// Portable selection: r2[k] for every candidate, and the indices k with r2[k] < lim and
+  /// cj[k] != self (ascending) in buf.keep; returns how many.
+  template <bool Periodic>
+  UNISPH_NO_FP_CONTRACT static Index select_portable(const VecT& xi, const Scalar* const* cxs, const Index* cj, Index nc, Scalar lim, Index self,
+                               const std::array<Scalar, Dim>& len, const std::array<Scalar, Dim>& half, Buffer& buf) {
+    Scalar* r2 = buf.r2.data();
+    bool wrapped = false;
+    if constexpr (Periodic)
+      for (int a = 0; a < Dim; ++a) wrapped = wrapped || len[a] > 0;
+    if (!wrapped) {
+      for (Index k = 0; k < nc; ++k) {
+        Scalar s = 0;
+        for (int a = 0; a < Dim; ++a) {
+          const Scalar d = xi[a] - cxs[a][k];
+          s += d * d;
+        }
+        r2[k] = s;
+      }
+    } else {
+      for (Index k = 0; k < nc; ++k) r2[k] = 0;
+      for (int a = 0; a < Dim; ++a) {
+        const Scalar xa = xi[a], L = len[a], H = half[a];
+        const Scalar* cxa = cxs[a];
+        if (L > 0)
+          for (Index k = 0; k < nc; ++k) {
+            Scalar d = xa - cxa[k];
+            d = d > H ? d - L : (d < -H ? d + L : d);
+            r2[k] += d * d;
+          }
+        else
+          for (Index k = 0; k < nc; ++k) {
+            const Scalar d = xa - cxa[k];
+            r2[k] += d * d;
+          }
+      }
+    }
+    // Inside-support flags, one byte per candidate (padded to whole words with zeros),
+    // then the set bytes word by word: most words are empty, far cells fail as a whole.
+    unsigned char* flag = buf.flag.data();
+    for (Index k = 0; k < nc; ++k) flag[k] = r2[k] < lim;
+    const Index nwords = (nc + 7) / 8;
+    for (Index k = nc; k < 8 * nwords; ++k) flag[k] = 0;
+    Index* keep = buf.keep.data();
+    Index nk = 0;
+    for (Index wd = 0; wd < nwords; ++wd) {
+      std::uint64_t bits;
+      std::memcpy(&bits, flag + 8 * wd, 8);
+      while (bits) {
+        const Index k = 8 * wd + static_cast<Index>(std::countr_zero(bits) >> 3);
+        bits &= bits - 1;
+        if (cj[k] == self) continue;
+        keep[nk++] = k;
+      }
+    }
+    return nk;
+  }
+
   template <bool Periodic, class Kernel>
   void build_impl(const CellGrid<Dim, Scalar>& grid, const Kernel& kernel, std::span<const VecT> sources,
                   std::span<const VecT> targets, bool same_set, bool sorted_sources, PairTable<Dim, Scalar>& t) {
@@ -132,6 +195,7 @@ class PairBuilder {
           half[a] = Scalar(0.5) * len[a];
         }
     const VecT* src = sources.data();
+    [[maybe_unused]] const bool use_avx512 = simd && detail::cpu_has_avx512();
 
     // Blocks differ in cost (dense and sparse regions): hand them out dynamically. Each block
     // writes only its own buffer, so the table does not depend on the schedule.
@@ -166,57 +230,18 @@ class PairBuilder {
           // Squared distances to every candidate (same arithmetic as Domain::delta and the
           // reference builders: d = x_i - x_j per axis, then the minimum image).
           Scalar* r2 = buf.r2.data();
-          const Scalar* cxs[Dim];
-          for (int a = 0; a < Dim; ++a) cxs[a] = buf.cx[static_cast<std::size_t>(a)].data();
-          bool wrapped = false;
-          if constexpr (Periodic)
-            for (int a = 0; a < Dim; ++a) wrapped = wrapped || len[a] > 0;
-          if (!wrapped) {
-            for (Index k = 0; k < nc; ++k) {
-              Scalar s = 0;
-              for (int a = 0; a < Dim; ++a) {
-                const Scalar d = xi[a] - cxs[a][k];
-                s += d * d;
-              }
-              r2[k] = s;
-            }
-          } else {
-            for (Index k = 0; k < nc; ++k) r2[k] = 0;
-            for (int a = 0; a < Dim; ++a) {
-              const Scalar xa = xi[a], L = len[a], H = half[a];
-              const Scalar* cxa = cxs[a];
-              if (L > 0)
-                for (Index k = 0; k < nc; ++k) {
-                  Scalar d = xa - cxa[k];
-                  d = d > H ? d - L : (d < -H ? d + L : d);
-                  r2[k] += d * d;
-                }
-              else
-                for (Index k = 0; k < nc; ++k) {
-                  const Scalar d = xa - cxa[k];
-                  r2[k] += d * d;
-                }
-            }
-          }
-          // Inside-support flags, one byte per candidate (padded to whole words with zeros),
-          // then the set bytes word by word: most words are empty, far cells fail as a whole.
-          unsigned char* flag = buf.flag.data();
-          for (Index k = 0; k < nc; ++k) flag[k] = r2[k] < lim;
-          const Index nwords = (nc + 7) / 8;
-          for (Index k = nc; k < 8 * nwords; ++k) flag[k] = 0;
           Index* keep = buf.keep.data();
           const Index* cj = buf.cj.data();
-          Index nk = 0;
-          for (Index wd = 0; wd < nwords; ++wd) {
-            std::uint64_t bits;
-            std::memcpy(&bits, flag + 8 * wd, 8);
-            while (bits) {
-              const Index k = 8 * wd + static_cast<Index>(std::countr_zero(bits) >> 3);
-              bits &= bits - 1;
-              if (same_set && cj[k] == i) continue;
-              keep[nk++] = k;
-            }
-          }
+          const Scalar* cxs[Dim];
+          for (int a = 0; a < Dim; ++a) cxs[a] = buf.cx[static_cast<std::size_t>(a)].data();
+          Index nk = -1;
+#if UNISPH_HAVE_AVX512_SELECT
+          if constexpr (Dim == 3 && std::is_same_v<Scalar, float> && !Periodic)
+            if (use_avx512)
+              nk = detail::select_within_avx512(cxs[0], cxs[1], cxs[2], cj, nc, xi[0], xi[1], xi[2], lim,
+                                                same_set ? i : Index(-1), r2, keep);
+#endif
+          if (nk < 0) nk = select_portable<Periodic>(xi, cxs, cj, nc, lim, same_set ? i : Index(-1), len, half, buf);
           buf.reserve_rows(static_cast<std::size_t>(nk));
           Index* out_j = buf.j.data() + buf.size;
           Scalar* out_w = buf.w.data() + buf.size;

@@ -1,0 +1,98 @@
+// PairBuilder's AVX-512 candidate selection (3D float, no periodic axis) against its portable
+// loops and brute force: the same pairs in the same order and the same bits of W and grad W,
+// for a fluid set in cell order, a jittered lattice with pairs at exactly the support, coincident
+// points and another (wall) source set. On a CPU without AVX-512 both builds take the portable
+// path; the test says so and still checks it against brute force.
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "../support/check.hpp"
+#include "unisph/kernel/cubic_spline.hpp"
+#include "unisph/kernel/wendland_c2.hpp"
+#include "unisph/neighbor/cell_grid.hpp"
+#include "unisph/neighbor/pair_builder.hpp"
+
+using namespace unisph;
+
+namespace {
+
+using V = Vec<3, float>;
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+/// Rows of |x_i - x_j|^2 < support^2 with r^2 = (dx^2 + dy^2) + dz^2, j ascending.
+std::vector<std::vector<Index>> brute(const std::vector<V>& src, const std::vector<V>& tgt, bool same, float support) {
+  std::vector<std::vector<Index>> rows(tgt.size());
+  volatile float lim = support * support;  // volatile: keep the products below unfused
+  for (std::size_t i = 0; i < tgt.size(); ++i)
+    for (std::size_t j = 0; j < src.size(); ++j) {
+      if (same && i == j) continue;
+      volatile float dx = tgt[i][0] - src[j][0], dy = tgt[i][1] - src[j][1], dz = tgt[i][2] - src[j][2];
+      volatile float xx = dx * dx, yy = dy * dy, zz = dz * dz;
+      volatile float s = xx + yy;
+      volatile float r2 = s + zz;
+      if (r2 < lim) rows[i].push_back(static_cast<Index>(j));
+    }
+  return rows;
+}
+
+template <class Kernel>
+void check_set(const Kernel& k, const std::vector<V>& src_in, const std::vector<V>& tgt, bool same, const char* what) {
+  const Domain<3, float> dom(V(-1, -1, -1), V(2, 2, 2));
+  CellGrid<3, float> grid(dom, dom.min, dom.max, k.support());
+  grid.build(src_in);
+  std::vector<V> src;
+  for (Index i : grid.order()) src.push_back(src_in[static_cast<std::size_t>(i)]);
+  grid.build(src);
+  const std::vector<V>& targets = same ? src : tgt;
+  PairTable<3, float> fast, portable;
+  PairBuilder<3, float> b_fast, b_portable;
+  b_portable.simd = false;
+  b_fast.build(grid, k, std::span<const V>(src), std::span<const V>(targets), same, true, fast);
+  b_portable.build(grid, k, std::span<const V>(src), std::span<const V>(targets), same, true, portable);
+  CHECK_MSG(same_bits(fast.list.offsets, portable.list.offsets) && same_bits(fast.list.indices, portable.list.indices),
+            what << ": the two selections give different pairs");
+  CHECK_MSG(same_bits(fast.w, portable.w) && same_bits(fast.grad_w, portable.grad_w),
+            what << ": the two selections give different kernel values");
+  const auto rows = brute(src, targets, same, k.support());
+  bool equal = fast.rows() == static_cast<Index>(rows.size());
+  for (Index i = 0; equal && i < fast.rows(); ++i) {
+    const auto r = fast.list.row(i);
+    equal = std::vector<Index>(r.begin(), r.end()) == rows[static_cast<std::size_t>(i)];
+  }
+  CHECK_MSG(equal, what << ": pairs differ from brute force");
+}
+
+}  // namespace
+
+TEST_CASE("AVX-512 and portable candidate selection agree") {
+  std::printf("AVX-512 selection %s on this CPU\n", detail::cpu_has_avx512() ? "in use" : "not available: portable path only");
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0, 1), jitter(-0.02f, 0.02f);
+  const CubicSpline<3, float> cubic(0.05f);
+  const WendlandC2<3, float> wendland(0.08f);
+  // Random points (several blocks of 512 targets) and another source set.
+  std::vector<V> x(2000), walls(700);
+  for (auto& p : x) p = V(u(rng), u(rng), u(rng));
+  for (auto& p : walls) p = V(u(rng), u(rng), u(rng));
+  check_set(cubic, x, x, true, "random, cubic");
+  check_set(wendland, x, x, true, "random, Wendland");
+  check_set(cubic, walls, x, false, "other set, cubic");
+  // A lattice of spacing h: pairs at exactly the support (2 h) and within rounding of it.
+  std::vector<V> lattice;
+  for (int i = 0; i < 14; ++i)
+    for (int j = 0; j < 14; ++j)
+      for (int l = 0; l < 14; ++l) lattice.push_back(V(0.05f * float(i), 0.05f * float(j), 0.05f * float(l)));
+  check_set(cubic, lattice, lattice, true, "lattice");
+  for (auto& p : lattice) p += V(jitter(rng), jitter(rng), jitter(rng));
+  check_set(cubic, lattice, lattice, true, "jittered lattice");
+  // Coincident points (r = 0: W(0), zero gradient) and a cell with more than 16 candidates.
+  std::vector<V> pile(40, V(0.5f, 0.5f, 0.5f));
+  for (int q = 0; q < 20; ++q) pile.push_back(V(0.5f + 0.001f * float(q), 0.5f, 0.5f));
+  check_set(cubic, pile, pile, true, "coincident");
+}
