@@ -1,15 +1,18 @@
 #pragma once
 /// Structure-of-arrays particle storage with a field registry (design.md, "core abstractions").
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <variant>
 #include <vector>
 
 #include "unisph/core/types.hpp"
 #include "unisph/util/errors.hpp"
+#include "unisph/util/parallel.hpp"
 
 namespace unisph {
 
@@ -102,10 +105,12 @@ class ParticleSet {
     if (static_cast<Index>(perm.size()) != n_) throw std::invalid_argument("reorder: permutation size mismatch");
     for (std::size_t s = 0; s < cols_.size(); ++s) {
       if (!info_[s].has(role_reorder)) continue;
+      // Gather into a scratch column of the same type (kept between calls), then swap.
       std::visit(
           [&](auto& vec) {
-            auto out = vec;
-            for (Index k = 0; k < n_; ++k) out[static_cast<std::size_t>(k)] = vec[static_cast<std::size_t>(perm[k])];
+            auto& out = std::get<std::remove_reference_t<decltype(vec)>>(scratch_[cols_[s].index()]);
+            out.resize(vec.size());
+            parallel_for(n_, [&](Index k) { out[static_cast<std::size_t>(k)] = vec[static_cast<std::size_t>(perm[k])]; });
             vec.swap(out);
           },
           cols_[s]);
@@ -119,6 +124,7 @@ class ParticleSet {
   std::size_t bytes() const {
     std::size_t b = 0;
     for (const auto& c : cols_) std::visit([&](const auto& vec) { b += vec.capacity() * sizeof(vec[0]); }, c);
+    for (const auto& c : scratch_) std::visit([&](const auto& vec) { b += vec.capacity() * sizeof(vec[0]); }, c);
     return b;
   }
 
@@ -141,6 +147,10 @@ class ParticleSet {
 
   std::vector<FieldInfo> info_;
   std::vector<Column> cols_;
+  /// reorder()'s gather target, one column per element type (each swap leaves the previous
+  /// buffer here for the next field of that type).
+  std::array<Column, std::variant_size_v<Column>> scratch_{Column(std::in_place_index<0>), Column(std::in_place_index<1>),
+                                                          Column(std::in_place_index<2>)};
   Index n_ = 0;
   std::int64_t next_id_ = 0;
   FieldHandle<VecT> x_, v_;

@@ -107,6 +107,13 @@ class CellGrid {
     for (Index i = 0; i < n; ++i) sorted_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_of_[static_cast<std::size_t>(i)])]++)] = i;
   }
 
+  /// To call after the bucketed particles were permuted into order() (ParticleSet::reorder):
+  /// particle k now sits at position k of its cell's bucket. Gives what build() on the
+  /// permuted positions gives (the same cells, already in stable cell order) without its passes.
+  void adopt_order() {
+    parallel_for(static_cast<Index>(sorted_.size()), [&](Index k) { sorted_[static_cast<std::size_t>(k)] = k; });
+  }
+
   /// Particle indices ordered by cell Morton rank (stable): new[k] = old[order()[k]].
   std::span<const Index> order() const { return sorted_; }
 
@@ -288,7 +295,7 @@ class CellGrid {
   std::vector<Index> rank_;        // Morton rank of each linear cell index
   std::vector<Index> cell_start_;  // size cells + 1, indexed by rank
   std::vector<Index> fill_;
-  std::vector<Index> cell_of_;     // rank of each particle's cell
+  std::vector<Index> cell_of_;     // rank of each particle's cell (build() scratch)
   std::vector<Index> sorted_;      // particle indices by cell rank
 };
 

@@ -94,7 +94,9 @@ class IncompressibleSolver {
   template <class T>
   void permute(std::vector<T>& v, std::vector<T>& tmp) {
     tmp.resize(v.size());
-    for (std::size_t k = 0; k < v.size(); ++k) tmp[k] = v[static_cast<std::size_t>(order_[k])];
+    parallel_for(static_cast<Index>(v.size()), [&](Index k) {
+      tmp[static_cast<std::size_t>(k)] = v[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
+    });
     v.swap(tmp);
   }
   static double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
@@ -212,8 +214,10 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::rebuild() {
     // The per-particle results exposed to callers follow the particles.
     permute(a_, tmp_vec_);
     permute(a_ii_, tmp_scalar_);
+    fluid_grid_.adopt_order();
+  } else {
+    fluid_grid_.build(f.x(), f.id());
   }
-  fluid_grid_.build(f.x(), f.id());
   ff_builder_.build(fluid_grid_, kernel_, std::span<const VecT>(f.x()), std::span<const VecT>(f.x()), true, reorder, ff_);
   if (has_walls_)
     fb_builder_.build(wall_grid_, kernel_, std::span<const VecT>(scene_.boundary.x()), std::span<const VecT>(f.x()), false,
