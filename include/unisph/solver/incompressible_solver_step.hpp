@@ -58,15 +58,20 @@ SolveStats IncompressibleSolver<Dim, Scalar, Kernel>::pressure_solve(std::size_t
   auto& f = scene_.fluid;
   const auto m = std::span<const Scalar>(f[scene_.mass]);
   const auto rho = std::span<const Scalar>(f[rho_]);
-  compute_density_rate<Dim, Scalar>(ff_, wall_view(), m, f.v(), drho_);
+  const BoundaryView<Dim, Scalar> walls = wall_view();
+  const auto v_now = std::span<const VecT>(f.v());
   if (!diagonal_valid_) {
-    // Once per neighbour search: the divergence solve of a step and the density solve of the
-    // next one run at the same positions and densities.
+    // The diagonal once per neighbour search (the divergence solve of a step and the density
+    // solve of the next one run at the same positions and densities), in the same sweep as
+    // the density rate: the row is read from memory once.
     const Scalar gamma = static_cast<Scalar>(cfg_.boundary_gamma);
     parallel_for(f.size(), [&](Index i) {
+      drho_[i] = density_rate_row<Dim, Scalar>(i, ff_, walls, m, v_now);
       diag0_[i] = ppe_diagonal_row(i, ff_, wall_grad_[i], m, rho, Scalar(1), gamma, &grad_sum_[i]);
     });
     diagonal_valid_ = true;
+  } else {
+    compute_density_rate<Dim, Scalar>(ff_, walls, m, v_now, drho_);
   }
   JacobiSystem<Dim, Scalar> sys;
   sys.ff = &ff_;

@@ -23,29 +23,34 @@ void compute_density(const PairTable<Dim, Scalar>& ff, const BoundaryView<Dim, S
 }
 
 /// (Drho/Dt)_i(u) = sum_j m_j (u_i - u_j).gradW_ij + sum_b Psi_b (u_i - u_b).gradW_ib  (method.md §2)
+/// of one row.
+template <int Dim, class Scalar>
+inline Scalar density_rate_row(Index i, const PairTable<Dim, Scalar>& ff, const BoundaryView<Dim, Scalar>& wall,
+                               std::span<const Scalar> m, std::span<const Vec<Dim, Scalar>> u) {
+  const Vec<Dim, Scalar> ui = u[i];
+  Scalar sum = 0;
+  for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
+    const Index j = ff.list.indices[k];
+    sum += m[j] * (ui - u[j]).dot(ff.grad_w[k]);
+  }
+  if (wall.present()) {
+    const auto& fb = *wall.pairs;
+    const bool moving = !wall.v.empty();
+    for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
+      const Index b = fb.list.indices[k];
+      const Vec<Dim, Scalar> ub = moving ? Vec<Dim, Scalar>(ui - wall.v[b]) : ui;
+      sum += wall.psi[b] * ub.dot(fb.grad_w[k]);
+    }
+  }
+  return sum;
+}
+
+/// density_rate_row for every fluid particle.
 template <int Dim, class Scalar>
 void compute_density_rate(const PairTable<Dim, Scalar>& ff, const BoundaryView<Dim, Scalar>& wall,
                           std::span<const Scalar> m, std::span<const Vec<Dim, Scalar>> u,
                           std::span<Scalar> drho_dt) {
-  const bool walls = wall.present();
-  const bool moving = !wall.v.empty();
-  parallel_for(ff.rows(), [&](Index i) {
-    const Vec<Dim, Scalar> ui = u[i];
-    Scalar sum = 0;
-    for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
-      const Index j = ff.list.indices[k];
-      sum += m[j] * (ui - u[j]).dot(ff.grad_w[k]);
-    }
-    if (walls) {
-      const auto& fb = *wall.pairs;
-      for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
-        const Index b = fb.list.indices[k];
-        const Vec<Dim, Scalar> ub = moving ? Vec<Dim, Scalar>(ui - wall.v[b]) : ui;
-        sum += wall.psi[b] * ub.dot(fb.grad_w[k]);
-      }
-    }
-    drho_dt[i] = sum;
-  });
+  parallel_for(ff.rows(), [&](Index i) { drho_dt[i] = density_rate_row<Dim, Scalar>(i, ff, wall, m, u); });
 }
 
 }  // namespace unisph
