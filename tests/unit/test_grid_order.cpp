@@ -2,6 +2,7 @@
 // grid exactly as build() on the permuted positions would: identity order and the same
 // particles in every cell's stencil, for a non-periodic and a periodic domain, in 2D and 3D.
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include "../support/check.hpp"
@@ -25,7 +26,15 @@ void check_adopt(bool periodic) {
   adopted.build(x);
   std::vector<V> xs;
   for (Index i : adopted.order()) xs.push_back(x[static_cast<std::size_t>(i)]);
-  adopted.adopt_order();
+  const std::vector<Index> order(adopted.order().begin(), adopted.order().end());
+  adopted.adopt_order(order);
+  bool refused = false;
+  try {
+    adopted.adopt_order(std::vector<Index>(order.rbegin(), order.rend()));
+  } catch (const std::logic_error&) {
+    refused = true;
+  }
+  CHECK_MSG(refused, "adopt_order accepted a permutation other than order()");
   rebuilt.build(xs);
   bool identity = true;
   for (std::size_t k = 0; k < xs.size(); ++k) identity = identity && adopted.order()[k] == static_cast<Index>(k);

@@ -3,6 +3,7 @@
 // for a fluid set in cell order, a jittered lattice with pairs at exactly the support, coincident
 // points and another (wall) source set. On a CPU without AVX-512 both builds take the portable
 // path; the test says so and still checks it against brute force.
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <random>
@@ -95,4 +96,34 @@ TEST_CASE("AVX-512 and portable candidate selection agree") {
   std::vector<V> pile(40, V(0.5f, 0.5f, 0.5f));
   for (int q = 0; q < 20; ++q) pile.push_back(V(0.5f + 0.001f * float(q), 0.5f, 0.5f));
   check_set(cubic, pile, pile, true, "coincident");
+}
+
+TEST_CASE("batch kernel evaluation equals w() and dw_over_r()") {
+  // evaluate() is the builder's vectorised kernel: the same values for r = 0, inside, exactly at
+  // and beyond the support (zero there, like the scalar functions).
+  auto check = [](const auto& k, const char* what) {
+    std::vector<float> r2, w(0), dwr(0);
+    const float s = k.support();
+    for (int q = 0; q <= 600; ++q) {
+      const float r = s * 1.2f * float(q) / 600.0f;
+      r2.push_back(r * r);
+    }
+    r2.push_back(s * s);
+    w.resize(r2.size());
+    dwr.resize(r2.size());
+    k.evaluate(r2.data(), w.data(), dwr.data(), static_cast<Index>(r2.size()));
+    int bad = 0;
+    for (std::size_t q = 0; q < r2.size(); ++q) {
+      const float r = std::sqrt(r2[q]);
+      const float tol_w = 1e-6f * k.w(0), tol_g = 1e-6f * std::abs(k.dw_over_r(0.5f * s));
+      if (std::abs(w[q] - k.w(r)) > tol_w || std::abs(dwr[q] - k.dw_over_r(r)) > tol_g) {
+        if (bad++ < 3) std::printf("%s: r = %g: evaluate %g %g, scalar %g %g\n", what, r, w[q], dwr[q], k.w(r), k.dw_over_r(r));
+      }
+    }
+    CHECK_MSG(bad == 0, what << ": " << bad << " of " << r2.size() << " distances differ");
+  };
+  check(CubicSpline<3, float>(0.05f), "cubic 3D");
+  check(WendlandC2<3, float>(0.08f), "Wendland 3D");
+  check(CubicSpline<2, float>(0.05f), "cubic 2D");
+  check(WendlandC2<2, float>(0.08f), "Wendland 2D");
 }

@@ -3,6 +3,7 @@
 /// lattice origin + (k + 1/2) dx of the box it fills, so that a fluid block filling a tank and
 /// the tank's wall samples form one continuous lattice: a fluid particle next to a wall sees
 /// the same neighbourhood as one in the interior (walls as thick as the kernel support).
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -23,7 +24,7 @@ template <class Scalar>
 std::vector<Scalar> lattice_1d(Scalar lo, Scalar hi, Scalar dx) {
   std::vector<Scalar> c;
   const Scalar spacings = (hi - lo) / dx;
-  const Scalar tol = Scalar(1e-6) + Scalar(16) * std::numeric_limits<Scalar>::epsilon() * std::abs(spacings);
+  const Scalar tol = std::min(Scalar(1e-3), Scalar(1e-6) + Scalar(16) * std::numeric_limits<Scalar>::epsilon() * std::abs(spacings));
   const auto n = static_cast<long>(std::floor(spacings + tol));
   for (long k = 0; k < n; ++k) c.push_back(lo + (Scalar(k) + Scalar(0.5)) * dx);
   return c;

@@ -54,21 +54,21 @@ class CubicSpline {
   /// Gradient with respect to x_i of W(|x_i - x_j|), r_ij = x_i - x_j, r = |r_ij|.
   Vec<Dim, Scalar> grad_w(const Vec<Dim, Scalar>& r_ij, Scalar r) const { return r_ij * dw_over_r(r); }
 
-  /// w(r) and dw_over_r(r) for n squared distances (r^2 < support^2), written without branches
-  /// so that the loop vectorises; the same arithmetic as w() and dw_over_r().
+  /// w(r) and dw_over_r(r) for n squared distances, written without branches so that the
+  /// loop vectorises; the same arithmetic and values as w() and dw_over_r() (0 from the support on).
   void evaluate(const Scalar* r2, Scalar* w_out, Scalar* dwr_out, Index n) const {
     for (Index k = 0; k < n; ++k) {
       const Scalar r = std::sqrt(r2[k]);
       const Scalar q = r * inv_h_;
       const Scalar t = Scalar(2) - q;
-      const bool inner = q < Scalar(1);
+      const bool inner = q < Scalar(1), inside = q < Scalar(2);
       const Scalar w_in = sigma_ * (Scalar(1) + q * q * (Scalar(-1.5) + Scalar(0.75) * q));
-      const Scalar w_out_ = sigma_ * Scalar(0.25) * t * t * t;
-      w_out[k] = inner ? w_in : w_out_;
+      const Scalar w_outer = sigma_ * Scalar(0.25) * t * t * t;
+      w_out[k] = inside ? (inner ? w_in : w_outer) : Scalar(0);
       const Scalar dwdq = inner ? q * (Scalar(-3) + Scalar(2.25) * q) : Scalar(-0.75) * t * t;
       const Scalar safe_r = r > Scalar(0) ? r : Scalar(1);
       const Scalar dwr = sigma_ * dwdq * inv_h_ / safe_r;
-      dwr_out[k] = r > Scalar(0) ? dwr : Scalar(0);
+      dwr_out[k] = (r > Scalar(0) && inside) ? dwr : Scalar(0);
     }
   }
 

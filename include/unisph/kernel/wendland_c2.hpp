@@ -44,17 +44,19 @@ class WendlandC2 {
 
   Vec<Dim, Scalar> grad_w(const Vec<Dim, Scalar>& r_ij, Scalar r) const { return r_ij * dw_over_r(r); }
 
-  /// w(r) and dw_over_r(r) for n squared distances (r^2 < support^2), written without branches
-  /// so that the loop vectorises; the same arithmetic as w() and dw_over_r().
+  /// w(r) and dw_over_r(r) for n squared distances, written without branches so that the
+  /// loop vectorises; the same arithmetic and values as w() and dw_over_r() (0 from the support on).
   void evaluate(const Scalar* r2, Scalar* w_out, Scalar* dwr_out, Index n) const {
     for (Index k = 0; k < n; ++k) {
       const Scalar r = std::sqrt(r2[k]);
       const Scalar q = r * inv_h_;
+      const bool inside = q < Scalar(2);
       const Scalar t = Scalar(1) - Scalar(0.5) * q;
       const Scalar t2 = t * t;
-      w_out[k] = sigma_ * t2 * t2 * (Scalar(2) * q + Scalar(1));
+      const Scalar w = sigma_ * t2 * t2 * (Scalar(2) * q + Scalar(1));
+      w_out[k] = inside ? w : Scalar(0);
       const Scalar dwr = Scalar(-5) * sigma_ * t * t * t * inv_h_ * inv_h_;
-      dwr_out[k] = r > Scalar(0) ? dwr : Scalar(0);
+      dwr_out[k] = (r > Scalar(0) && inside) ? dwr : Scalar(0);
     }
   }
 

@@ -10,6 +10,7 @@
 #include <numeric>
 #include <span>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 #include "unisph/core/domain.hpp"
@@ -110,7 +111,10 @@ class CellGrid {
   /// To call after the bucketed particles were permuted into order() (ParticleSet::reorder):
   /// particle k now sits at position k of its cell's bucket. Gives what build() on the
   /// permuted positions gives (the same cells, already in stable cell order) without its passes.
-  void adopt_order() {
+  /// `applied` is the permutation the caller applied; anything but order() is a logic error.
+  void adopt_order(std::span<const Index> applied) {
+    if (!std::equal(applied.begin(), applied.end(), sorted_.begin(), sorted_.end()))
+      throw std::logic_error("CellGrid::adopt_order: the particles were not put in this grid's order()");
     parallel_for(static_cast<Index>(sorted_.size()), [&](Index k) { sorted_[static_cast<std::size_t>(k)] = k; });
   }
 

@@ -42,8 +42,6 @@ void parallel_for(Index n, Body&& body) {
   for (Index i = 0; i < n; ++i) body(i);
 }
 
-/// Deterministic reduction: value(i) is summed with combine() within fixed blocks of 1024
-/// indices, then the block results are combined in block order.
 /// As parallel_for, with iterations handed out one at a time: for a few coarse work items of
 /// uneven cost (blocks of particles). The result must not depend on which thread runs which.
 template <class Body>
@@ -54,6 +52,8 @@ void parallel_for_dynamic(Index n, Body&& body) {
   for (Index i = 0; i < n; ++i) body(i);
 }
 
+/// Deterministic reduction: value(i) is summed with combine() within fixed blocks of 1024
+/// indices, then the block results are combined in block order.
 template <class T, class Value, class Combine>
 T parallel_reduce(Index n, T identity, Value&& value, Combine&& combine) {
   constexpr Index block = 1024;
