@@ -9,7 +9,9 @@
 /// positions of every source in the 3^Dim cells around it, gathered once into per-axis arrays.
 /// Each target then tests all candidates in a branch-free loop the compiler vectorises, keeps
 /// the indices that pass (|x_i - x_j| < support, stable compaction) and evaluates the kernel
-/// for those only. Testing every candidate this way is cheaper than culling cells per particle.
+/// for those only (3D float without periodic axes: the AVX-512 selection of select_avx512.hpp
+/// where the CPU has it). Testing every candidate this way is cheaper than culling cells per
+/// particle.
 /// When the sources are in cell order (ParticleSet::reorder with the grid's order() just before
 /// the grid was built), the candidates come in ascending j, so rows need no sort; otherwise rows
 /// are sorted. The block layout does not depend on the thread count, so the table is bitwise
