@@ -297,7 +297,7 @@ std::size_t check_face_points_random_cells(int trials) {
     PairTable<Dim, Scalar> t;
     build_neighbor_list<Dim, Scalar>(grid, x, x, true, t.list);
     compare<Dim, Scalar>(t.list, ref, true, what);
-    // The solver's PairBuilder (with its stencil culling) on the same points.
+    // The solver's PairBuilder on the same points.
     PairBuilder<Dim, Scalar> builder;
     builder.build(grid, CubicSpline<Dim, Scalar>(Scalar(support) / 2), std::span<const Vec<Dim, Scalar>>(x),
                   std::span<const Vec<Dim, Scalar>>(x), true, false, t);

@@ -63,11 +63,6 @@ class CellGrid {
       inv_cell_[a] = Scalar(1) / cell_[a];
       ncells *= static_cast<std::size_t>(dims_[a]);
     }
-    // Face distances x - origin - k cell carry rounding of order eps times the magnitude of
-    // the coordinates.
-    for (int a = 0; a < Dim; ++a)
-      cull_slack_ = std::max(cull_slack_, Scalar(8) * std::numeric_limits<Scalar>::epsilon() *
-                                              (std::abs(origin_[a]) + Scalar(dims_[a]) * cell_[a]));
     if (ncells > (std::size_t(1) << 31)) throw ConfigError("cell grid: more than 2^31 cells; increase the spacing or shrink the domain");
     // Morton rank of every cell (dense numbering in Z order).
     std::vector<std::pair<std::uint64_t, Index>> keys(ncells);
@@ -143,29 +138,26 @@ class CellGrid {
   }
 
   static constexpr int stencil = Dim == 2 ? 9 : 27;
-  /// The cells around one cell, in ascending Morton rank: their ranks and offsets (-1, 0, 1 per axis).
+  /// The cells around one cell, in ascending Morton rank.
   struct Stencil {
     std::array<Index, stencil> rank;
-    std::array<unsigned char, stencil> code;  ///< base-3 digits: offset + 1 per axis
     int count = 0;
   };
 
   /// Calls f(j) for every bucketed particle j in the 3^Dim cells around coordinate c
-  /// (periodic axes wrap), cells in ascending Morton rank, without culling.
+  /// (periodic axes wrap), cells in ascending Morton rank.
   template <class F>
   void for_each_candidate(const Coord& c, F&& f) const {
     Stencil st;
     neighbor_cells(c, st);
-    for (int k = 0; k < st.count; ++k) {
-      const auto r = static_cast<std::size_t>(st.rank[static_cast<std::size_t>(k)]);
-      for (Index s = cell_start_[r]; s < cell_start_[r + 1]; ++s) f(sorted_[static_cast<std::size_t>(s)]);
-    }
+    for_each_cell_range(st, [&](const Index* p, const Index* e) {
+      for (; p != e; ++p) f(*p);
+    });
   }
 
   /// The (up to 3^Dim) cells around c, ascending by Morton rank.
   void neighbor_cells(const Coord& c, Stencil& st) const {
-    // Keys rank << 8 | stencil code, insertion-sorted (27 keys, cheaper than std::sort).
-    std::array<std::uint64_t, stencil> keys;
+    // Insertion-sorted as they come (27 ranks, cheaper than std::sort; no two are equal).
     int count = 0;
     for (int k = 0; k < stencil; ++k) {
       Coord q;
@@ -180,62 +172,19 @@ class CellGrid {
         }
       }
       if (!inside) continue;
-      const std::uint64_t key =
-          (static_cast<std::uint64_t>(rank_[static_cast<std::size_t>(linear_of(q))]) << 8) | static_cast<std::uint64_t>(k);
+      const Index rank = rank_[static_cast<std::size_t>(linear_of(q))];
       int m = count++;
-      while (m > 0 && keys[static_cast<std::size_t>(m - 1)] > key) {
-        keys[static_cast<std::size_t>(m)] = keys[static_cast<std::size_t>(m - 1)];
+      while (m > 0 && st.rank[static_cast<std::size_t>(m - 1)] > rank) {
+        st.rank[static_cast<std::size_t>(m)] = st.rank[static_cast<std::size_t>(m - 1)];
         --m;
       }
-      keys[static_cast<std::size_t>(m)] = key;
+      st.rank[static_cast<std::size_t>(m)] = rank;
     }
     st.count = count;
-    for (int n = 0; n < count; ++n) {
-      st.rank[static_cast<std::size_t>(n)] = static_cast<Index>(keys[static_cast<std::size_t>(n)] >> 8);
-      st.code[static_cast<std::size_t>(n)] = static_cast<unsigned char>(keys[static_cast<std::size_t>(n)] & 0xff);
-    }
-  }
-
-  /// Calls f(j) for the particles of the stencil cells that can hold a point within `reach` of
-  /// x (cells whose box is farther are skipped), in stencil order: with particles stored in cell
-  /// order, j comes in ascending order. c is x's cell.
-  template <class F>
-  void for_each_in_cells(const Stencil& st, const Coord& c, const VecT& x, Scalar reach, F&& f) const {
-    // Distance from x to the lower and upper face of its own cell, per axis. On a periodic axis
-    // x may lie outside [min, max) (x == max, wall samples overhanging a face) while c is
-    // wrapped, so the offset is taken in the unwrapped cell, the one coord() computed before
-    // wrapping.
-    VecT lo, hi;
-    for (int a = 0; a < Dim; ++a) {
-      const Scalar t = x[a] - origin_[a];
-      const Scalar ka = domain_.periodic[a] ? std::floor(t * inv_cell_[a]) : Scalar(c[a]);
-      lo[a] = std::clamp(t - ka * cell_[a], Scalar(0), cell_[a]);
-      hi[a] = cell_[a] - lo[a];
-    }
-    // Skip a cell only when it is farther than reach by more than the rounding of these face
-    // distances and of the caller's |x_i - x_j|^2 < reach^2 test, so that culling never drops
-    // a pair the test accepts.
-    const Scalar reach_c = reach + cull_slack_ + Scalar(8) * std::numeric_limits<Scalar>::epsilon() * reach;
-    const Scalar reach2 = reach_c * reach_c;
-    for (int k = 0; k < st.count; ++k) {
-      Scalar d2 = 0;
-      int code = st.code[static_cast<std::size_t>(k)];
-      for (int a = 0; a < Dim; ++a) {
-        const int o = code % 3 - 1;
-        code /= 3;
-        const Scalar d = o < 0 ? lo[a] : (o > 0 ? hi[a] : Scalar(0));
-        d2 += d * d;
-      }
-      if (d2 >= reach2) continue;
-      const auto r = static_cast<std::size_t>(st.rank[static_cast<std::size_t>(k)]);
-      const Index* p = sorted_.data() + cell_start_[r];
-      const Index* e = sorted_.data() + cell_start_[r + 1];
-      for (; p != e; ++p) f(*p);
-    }
   }
 
   /// Calls f(first, last) with the bucketed particle indices of each stencil cell, cells in
-  /// stencil (ascending Morton rank) order, without culling.
+  /// stencil (ascending Morton rank) order.
   template <class F>
   void for_each_cell_range(const Stencil& st, F&& f) const {
     for (int k = 0; k < st.count; ++k) {
@@ -293,7 +242,6 @@ class CellGrid {
 
   Domain<Dim, Scalar> domain_;
   Scalar support_;
-  Scalar cull_slack_ = 0;  ///< rounding bound of the face distances in for_each_in_cells
   Coord dims_{};
   VecT origin_, cell_, inv_cell_, upper_;
   std::vector<Index> rank_;        // Morton rank of each linear cell index

@@ -65,7 +65,6 @@ class PairBuilder {
     std::vector<Index> j;
     std::vector<Scalar> w;
     std::vector<VecT> g;
-    std::vector<Scalar> f;  // dW/dr / r
     std::size_t size = 0;
     // The candidate set of the current cell and the per-target scratch.
     std::array<std::vector<Scalar>, Dim> cx;
@@ -73,7 +72,7 @@ class PairBuilder {
     std::vector<Scalar> r2;
     std::vector<Index> keep;
     std::vector<unsigned char> flag;
-    std::vector<Scalar> r2s;  // survivors' r^2
+    std::vector<Scalar> r2s, f;  // survivors' r^2 and dW/dr / r
 
     void reserve_rows(std::size_t more) {
       if (size + more <= j.size()) return;
@@ -81,7 +80,6 @@ class PairBuilder {
       j.resize(cap);
       w.resize(cap);
       g.resize(cap);
-      f.resize(cap);
     }
     void reserve_candidates(std::size_t n) {
       if (n <= cj.size()) return;
@@ -92,6 +90,7 @@ class PairBuilder {
       keep.resize(cap + 16);
       flag.resize(cap + 8);
       r2s.resize(cap);
+      f.resize(cap);
     }
     /// Insertion sort of one row by j (rows are short, and nearly sorted between reorders).
     void sort_row(std::size_t b, std::size_t e) {
@@ -99,28 +98,31 @@ class PairBuilder {
         const Index jk = j[k];
         const Scalar wk = w[k];
         const VecT gk = g[k];
-        const Scalar fk = f[k];
         std::size_t m = k;
         while (m > b && j[m - 1] > jk) {
           j[m] = j[m - 1];
           w[m] = w[m - 1];
           g[m] = g[m - 1];
-          f[m] = f[m - 1];
           --m;
         }
         j[m] = jk;
         w[m] = wk;
         g[m] = gk;
-        f[m] = fk;
       }
     }
     std::size_t bytes() const {
-      std::size_t b = j.capacity() * sizeof(Index) + (w.capacity() + f.capacity()) * sizeof(Scalar) + g.capacity() * sizeof(VecT);
+      std::size_t b = j.capacity() * sizeof(Index) + w.capacity() * sizeof(Scalar) + g.capacity() * sizeof(VecT);
       for (const auto& c : cx) b += c.capacity() * sizeof(Scalar);
-      return b + (cj.capacity() + keep.capacity()) * sizeof(Index) + (r2.capacity() + r2s.capacity()) * sizeof(Scalar) +
+      return b + (cj.capacity() + keep.capacity()) * sizeof(Index) + (r2.capacity() + r2s.capacity() + f.capacity()) * sizeof(Scalar) +
              flag.capacity();
     }
   };
+
+  /// x_i - x_j on one axis with the minimum image of Domain::delta (len = 0: not periodic).
+  static Scalar wrap_axis(Scalar d, Scalar len, Scalar half) {
+    if (len > 0) return d > half ? d - len : (d < -half ? d + len : d);
+    return d;
+  }
 
   /// Portable selection: r2[k] for every candidate, and the indices k with r2[k] < lim and
   /// cj[k] != self (ascending) in buf.keep; returns how many.
@@ -128,35 +130,15 @@ class PairBuilder {
   UNISPH_NO_FP_CONTRACT static Index select_portable(const VecT& xi, const Scalar* const* cxs, const Index* cj, Index nc, Scalar lim, Index self,
                                const std::array<Scalar, Dim>& len, const std::array<Scalar, Dim>& half, Buffer& buf) {
     Scalar* r2 = buf.r2.data();
-    bool wrapped = false;
-    if constexpr (Periodic)
-      for (int a = 0; a < Dim; ++a) wrapped = wrapped || len[a] > 0;
-    if (!wrapped) {
-      for (Index k = 0; k < nc; ++k) {
-        Scalar s = 0;
-        for (int a = 0; a < Dim; ++a) {
-          const Scalar d = xi[a] - cxs[a][k];
-          s += d * d;
-        }
-        r2[k] = s;
-      }
-    } else {
-      for (Index k = 0; k < nc; ++k) r2[k] = 0;
+    // (Periodic: build() takes this path only when some axis is periodic.)
+    for (Index k = 0; k < nc; ++k) {
+      Scalar s = 0;
       for (int a = 0; a < Dim; ++a) {
-        const Scalar xa = xi[a], L = len[a], H = half[a];
-        const Scalar* cxa = cxs[a];
-        if (L > 0)
-          for (Index k = 0; k < nc; ++k) {
-            Scalar d = xa - cxa[k];
-            d = d > H ? d - L : (d < -H ? d + L : d);
-            r2[k] += d * d;
-          }
-        else
-          for (Index k = 0; k < nc; ++k) {
-            const Scalar d = xa - cxa[k];
-            r2[k] += d * d;
-          }
+        Scalar d = xi[a] - cxs[a][k];
+        if constexpr (Periodic) d = wrap_axis(d, len[a], half[a]);
+        s += d * d;
       }
+      r2[k] = s;
     }
     // Inside-support flags, one byte per candidate (padded to whole words with zeros),
     // then the set bytes word by word: most words are empty, far cells fail as a whole.
@@ -204,7 +186,6 @@ class PairBuilder {
     parallel_for_dynamic(nblocks, [&](Index bk) {
       Buffer& buf = blocks_[static_cast<std::size_t>(bk)];
       buf.size = 0;
-      const Scalar lim = r2max;  // a local: the byte stores below could alias a captured reference
       const Index end = std::min(n, (bk + 1) * block);
       typename CellGrid<Dim, Scalar>::Coord last{};
       typename CellGrid<Dim, Scalar>::Stencil stencil;
@@ -229,8 +210,8 @@ class PairBuilder {
         }
         const std::size_t row_begin = buf.size;
         if (nc > 0) {
-          // Squared distances to every candidate (same arithmetic as Domain::delta and the
-          // reference builders: d = x_i - x_j per axis, then the minimum image).
+          // Squared distances to every candidate and the ones inside the support (same arithmetic
+          // as Domain::delta and the reference builders: d = x_i - x_j per axis, minimum image).
           Scalar* r2 = buf.r2.data();
           Index* keep = buf.keep.data();
           const Index* cj = buf.cj.data();
@@ -240,10 +221,10 @@ class PairBuilder {
 #if UNISPH_HAVE_AVX512_SELECT
           if constexpr (Dim == 3 && std::is_same_v<Scalar, float> && !Periodic)
             if (use_avx512)
-              nk = detail::select_within_avx512(cxs[0], cxs[1], cxs[2], cj, nc, xi[0], xi[1], xi[2], lim,
+              nk = detail::select_within_avx512(cxs[0], cxs[1], cxs[2], cj, nc, xi[0], xi[1], xi[2], r2max,
                                                 same_set ? i : Index(-1), r2, keep);
 #endif
-          if (nk < 0) nk = select_portable<Periodic>(xi, cxs, cj, nc, lim, same_set ? i : Index(-1), len, half, buf);
+          if (nk < 0) nk = select_portable<Periodic>(xi, cxs, cj, nc, r2max, same_set ? i : Index(-1), len, half, buf);
           buf.reserve_rows(static_cast<std::size_t>(nk));
           Index* out_j = buf.j.data() + buf.size;
           Scalar* out_w = buf.w.data() + buf.size;
@@ -251,7 +232,7 @@ class PairBuilder {
           // Gather the survivors, then evaluate the kernel in a loop of its own (vectorisable:
           // no indirection), then scale the offsets by dW/dr / r.
           Scalar* rr = buf.r2s.data();
-          Scalar* f = buf.f.data() + buf.size;
+          Scalar* f = buf.f.data();
           for (Index m = 0; m < nk; ++m) {
             const Index k = keep[m];
             out_j[m] = cj[k];
@@ -262,10 +243,8 @@ class PairBuilder {
             const Index k = keep[m];
             VecT d;
             for (int a = 0; a < Dim; ++a) {
-              Scalar da = xi[a] - cxs[a][k];
-              if constexpr (Periodic)
-                if (len[a] > 0) da = da > half[a] ? da - len[a] : (da < -half[a] ? da + len[a] : da);
-              d[a] = da;
+              d[a] = xi[a] - cxs[a][k];
+              if constexpr (Periodic) d[a] = wrap_axis(d[a], len[a], half[a]);
             }
             out_g[m] = d * f[m];
           }

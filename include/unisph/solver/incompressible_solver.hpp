@@ -150,7 +150,7 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
   if (cfg_.solves.empty() || cfg_.solves.size() > 2) throw ConfigError("solver: a formulation has one or two solves");
   if (!(cfg_.omega > 0 && cfg_.omega <= 1)) throw ConfigError("solver: omega must be in (0, 1]");
   if (!(cfg_.tolerance > 0) || !(cfg_.divergence_tolerance > 0)) throw ConfigError("solver: tolerances must be positive");
-  if (cfg_.max_iterations < 1 || cfg_.min_iterations < 1 || cfg_.divergence_min_iterations < 0) throw ConfigError("solver: iteration bounds must be >= 1");
+  if (cfg_.max_iterations < 1 || cfg_.min_iterations < 1 || cfg_.divergence_min_iterations < 1) throw ConfigError("solver: iteration bounds must be >= 1");
   if (!(cfg_.dt_fixed > 0) && !(cfg_.dt_min > 0 && cfg_.dt_min <= cfg_.dt_max)) throw ConfigError("solver: need 0 < dt_min <= dt_max");
   auto& f = scene_.fluid;
   rho_ = f.add_scalar("density", "kg/m^3", role_output);
