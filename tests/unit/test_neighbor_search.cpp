@@ -1,7 +1,8 @@
 // Neighbour search: CellGrid + build_neighbor_list against brute force (all pairs, own
 // minimum-image code) on random, clustered and lattice sets, 2D/3D, float/double, with and
 // without periodic axes, particles on cell faces and on the domain edge; fluid-boundary lists;
-// invalid positions; the Morton order; the cached pair kernels; the solver's PairBuilder.
+// invalid positions; the Morton order. The cached pair kernels and the solver's PairBuilder:
+// test_pair_tables.cpp.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "../support/check.hpp"
+#include "neighbor_reference.hpp"
 #include "unisph/boundary/samplers.hpp"
 #include "unisph/core/particle_set.hpp"
 #include "unisph/kernel/cubic_spline.hpp"
@@ -25,157 +27,9 @@
 #include "unisph/neighbor/pair_builder.hpp"
 
 using namespace unisph;
+using namespace unisph::test;
 
 namespace {
-
-template <int Dim, class Scalar>
-using VecList = std::vector<Vec<Dim, Scalar>>;
-
-/// Set sizes: as given in optimised builds; a quarter in unoptimised (asan/debug) ones, where
-/// Eigen at -O0 under the sanitizers is ~100x slower. The same code paths run either way.
-#ifdef NDEBUG
-constexpr bool optimised = true;
-constexpr int scaled(int n) { return n; }
-#else
-constexpr bool optimised = false;
-constexpr int scaled(int n) { return std::max(1, n / 4); }
-#endif
-/// A support radius scaled with the set size so that the neighbours per particle stay the same.
-template <int Dim, class Scalar>
-Scalar scaled_support(double s) {
-  return Scalar(s * std::pow(double(scaled(1000)) / 1000.0, -1.0 / Dim));
-}
-
-/// Sets the OpenMP thread count for one test case and restores it. The brute-force comparisons
-/// run on one thread: they build hundreds of small grids, and on an oversubscribed machine
-/// libgomp's default spin-wait makes every two-thread region slow (5x overall, measured here).
-/// One case runs on two threads; bitwise thread-count independence is test_parallel's job.
-struct ThreadScope {
-  int saved = max_threads();
-  explicit ThreadScope(int n) { set_num_threads(n); }
-  ~ThreadScope() { set_num_threads(saved); }
-};
-
-/// x_i - x_j, minimum image on periodic axes, written independently of Domain::delta: the image
-/// shift k len (k in -2..2) with the smallest |d|; on a tie the unshifted (k = 0) value wins.
-template <int Dim, class Scalar>
-Vec<Dim, Scalar> min_image(const Domain<Dim, Scalar>& dom, const Vec<Dim, Scalar>& xi, const Vec<Dim, Scalar>& xj) {
-  Vec<Dim, Scalar> d = xi - xj;
-  for (int a = 0; a < Dim; ++a) {
-    if (!dom.periodic[a]) continue;
-    const Scalar len = dom.max[a] - dom.min[a];
-    Scalar best = d[a];
-    for (int k : {-2, -1, 1, 2}) {
-      const Scalar c = d[a] + Scalar(k) * len;
-      if (std::abs(c) < std::abs(best)) best = c;
-    }
-    d[a] = best;
-  }
-  return d;
-}
-
-/// Brute-force rows: j ascending with |x_i - x_j|^2 < support^2 (the library's criterion).
-/// The distance is symmetric to the bit (negation is exact), so same-set pairs are tested once.
-template <int Dim, class Scalar>
-std::vector<std::vector<Index>> brute_force(const Domain<Dim, Scalar>& dom, const VecList<Dim, Scalar>& sources,
-                                            const VecList<Dim, Scalar>& targets, bool same_set, Scalar support) {
-  std::vector<std::vector<Index>> rows(targets.size());
-  const Scalar r2max = support * support;
-  const bool periodic = dom.any_periodic();
-  auto r2 = [&](const Vec<Dim, Scalar>& a, const Vec<Dim, Scalar>& b) {
-    // Cheap conservative pre-test: one component of |x_i - x_j| (minimum image) >= support
-    // means r^2 >= support^2 whatever the rounding (rounding is monotone).
-    for (int c = 0; c < Dim; ++c) {
-      const Scalar d0 = a[c] - b[c];
-      Scalar d = d0;
-      if (dom.periodic[c]) {
-        const Scalar len = dom.max[c] - dom.min[c];
-        for (int k : {-2, -1, 1, 2})
-          if (std::abs(d0 + Scalar(k) * len) < std::abs(d)) d = d0 + Scalar(k) * len;
-      }
-      if (!(std::abs(d) < support)) return r2max;
-    }
-    return periodic ? min_image(dom, a, b).squaredNorm() : (a - b).squaredNorm();
-  };
-  for (std::size_t i = 0; i < targets.size(); ++i) {
-    if (same_set) {
-      for (std::size_t j = i + 1; j < sources.size(); ++j)
-        if (r2(targets[i], sources[j]) < r2max) {
-          rows[i].push_back(static_cast<Index>(j));
-          rows[j].push_back(static_cast<Index>(i));  // i ascending: rows stay sorted
-        }
-    } else {
-      for (std::size_t j = 0; j < sources.size(); ++j)
-        if (r2(targets[i], sources[j]) < r2max) rows[i].push_back(static_cast<Index>(j));
-    }
-  }
-  return rows;
-}
-
-/// Structural checks of a CSR list and equality with the brute-force rows. Returns nnz.
-template <int Dim, class Scalar>
-std::size_t compare(const NeighborList& nl, const std::vector<std::vector<Index>>& ref, bool same_set,
-                    const std::string& what) {
-  bool ok = nl.rows() == static_cast<Index>(ref.size()) && nl.offsets.size() == ref.size() + 1 && nl.offsets[0] == 0 &&
-            nl.nnz() == static_cast<Index>(nl.indices.size());
-  CHECK_MSG(ok, what << ": CSR shape");
-  if (!ok) return 0;
-  int reported = 0;
-  std::size_t nnz = 0;
-  for (Index i = 0; i < nl.rows(); ++i) {
-    const auto row = nl.row(i);
-    const auto& r = ref[static_cast<std::size_t>(i)];
-    nnz += r.size();
-    bool ascending = true, self = false;
-    for (std::size_t k = 0; k < row.size(); ++k) {
-      if (k > 0 && !(row[k - 1] < row[k])) ascending = false;
-      if (same_set && row[k] == i) self = true;
-    }
-    const bool equal = std::equal(row.begin(), row.end(), r.begin(), r.end());
-    if ((!ascending || self || !equal) && reported++ < 5) {
-      std::ostringstream os;
-      for (Index j : row)
-        if (!std::binary_search(r.begin(), r.end(), j)) os << " +" << j;
-      for (Index j : r)
-        if (std::find(row.begin(), row.end(), j) == row.end()) os << " -" << j;
-      CHECK_MSG(false, what << ": row " << i << (ascending ? "" : " not ascending") << (self ? " has the self pair" : "")
-                            << (equal ? "" : " differs from brute force:") << os.str());
-    }
-  }
-  CHECK_MSG(reported == 0, what << ": " << reported << " bad rows");
-  return nnz;
-}
-
-/// Grid over the domain (non-periodic axes: [dom.min, dom.max]), same-set list vs brute force.
-template <int Dim, class Scalar>
-std::size_t check_same_set(const Domain<Dim, Scalar>& dom, const VecList<Dim, Scalar>& x, Scalar support,
-                           const std::string& what) {
-  CellGrid<Dim, Scalar> grid(dom, dom.min, dom.max, support);
-  grid.build(x);
-  NeighborList nl;
-  build_neighbor_list<Dim, Scalar>(grid, x, x, true, nl);
-  return compare<Dim, Scalar>(nl, brute_force(dom, x, x, true, support), true, what);
-}
-
-template <int Dim, class Scalar>
-Domain<Dim, Scalar> box_domain(double lo, double hi, int periodic_axes /* bit mask */) {
-  Domain<Dim, Scalar> d;
-  d.min = Vec<Dim, Scalar>::Constant(Scalar(lo));
-  d.max = Vec<Dim, Scalar>::Constant(Scalar(hi));
-  for (int a = 0; a < Dim; ++a) d.periodic[a] = (periodic_axes >> a) & 1;
-  return d;
-}
-
-std::string label(int dim, std::size_t scalar_bytes, int mask, const char* set) {
-  return std::string(set) + " " + std::to_string(dim) + "D " + (scalar_bytes == 4 ? "float" : "double") +
-         " periodic mask " + std::to_string(mask);
-}
-
-// The periodic cases: none, axis 0 only, one other single axis, all axes.
-template <int Dim>
-std::vector<int> periodic_masks() {
-  return {0, 1, 2, (1 << Dim) - 1};
-}
 
 template <int Dim, class Scalar>
 void check_random_and_clustered() {
@@ -492,111 +346,6 @@ void check_morton_reorder() {
   }
 }
 
-/// compute_pair_kernels: W and grad W of the minimum-image x_i - x_j of every listed pair.
-template <int Dim, class Scalar, class Kernel>
-void check_pair_kernels() {
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(0, 1);
-  for (int mask : periodic_masks<Dim>()) {
-    const auto dom = box_domain<Dim, Scalar>(0, 1, mask);
-    const Kernel k(Scalar(0.06));
-    VecList<Dim, Scalar> x(static_cast<std::size_t>(scaled(Dim == 2 ? 600 : 1200))), xb(static_cast<std::size_t>(scaled(300)));
-    for (auto& p : x)
-      for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
-    for (auto& p : xb)
-      for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
-    CellGrid<Dim, Scalar> grid(dom, dom.min, dom.max, k.support());
-    for (bool same : {true, false}) {
-      const auto& src = same ? x : xb;
-      grid.build(src);
-      PairTable<Dim, Scalar> t;
-      build_neighbor_list<Dim, Scalar>(grid, src, x, same, t.list);
-      compute_pair_kernels<Dim, Scalar>(k, dom, src, x, t);
-      CHECK(t.w.size() == std::size_t(t.nnz()) && t.grad_w.size() == std::size_t(t.nnz()) && t.nnz() > 0);
-      // Same formula on an independently computed distance: agreement to a few ulps
-      // (min_image may round differently only at exact ties).
-      const double eps = std::numeric_limits<Scalar>::epsilon();
-      double worst = 0;
-      for (Index i = 0; i < t.rows(); ++i)
-        for (Index kk = t.list.begin(i); kk < t.list.end(i); ++kk) {
-          const Index j = t.list.indices[kk];
-          const Vec<Dim, Scalar> d = min_image(dom, x[i], src[j]);
-          const Scalar r = d.norm();
-          const double ew = std::abs(double(t.w[kk]) - double(k.w(r))) / double(k.w(0));
-          const double eg = double((t.grad_w[kk] - k.grad_w(d, r)).norm()) / double(k.dw_over_r(k.h()) * k.h());
-          worst = std::max({worst, ew, eg});
-          // The cached gradient points along x_i - x_j (the minimum image, not the raw difference).
-          if (r > 0) CHECK(t.grad_w[kk].dot(d) <= Scalar(0));
-        }
-      CHECK_MSG(worst <= 8 * eps, "pair kernels differ by " << worst << " (relative to the kernel peak)");
-      CHECK(t.bytes() >= std::size_t(t.nnz()) * (sizeof(Index) + sizeof(Scalar) + sizeof(Vec<Dim, Scalar>)));
-    }
-  }
-}
-
-/// PairBuilder (the solver's single-pass table builder): lists equal to brute force and values
-/// equal to build_neighbor_list + compute_pair_kernels, for unsorted sources (rows sorted),
-/// sources in cell order (no sort), several blocks, reused buffers and another source set.
-template <int Dim, class Scalar, class Kernel>
-void check_pair_builder() {
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(0, 1);
-  const double eps = std::numeric_limits<Scalar>::epsilon();
-  for (int mask : periodic_masks<Dim>()) {
-    const auto dom = box_domain<Dim, Scalar>(0, 1, mask);
-    const Kernel k(Scalar(Dim == 2 ? 0.03 : 0.06));
-    PairBuilder<Dim, Scalar> builder;
-    auto same_values = [&](const PairTable<Dim, Scalar>& a, const PairTable<Dim, Scalar>& b, const std::string& what) {
-      bool lists = a.list.offsets == b.list.offsets && a.list.indices == b.list.indices;
-      CHECK_MSG(lists, what << ": lists differ");
-      if (!lists) return;
-      double worst = 0;
-      for (std::size_t q = 0; q < a.w.size(); ++q)
-        worst = std::max({worst, std::abs(double(a.w[q]) - double(b.w[q])) / double(k.w(0)),
-                          double((a.grad_w[q] - b.grad_w[q]).norm()) / double(-k.dw_over_r(k.h()) * k.h())});
-      CHECK_MSG(worst <= 8 * eps, what << ": values differ by " << worst);
-    };
-    auto reference = [&](const CellGrid<Dim, Scalar>& grid, const VecList<Dim, Scalar>& src,
-                         const VecList<Dim, Scalar>& tgt, bool same) {
-      PairTable<Dim, Scalar> t;
-      build_neighbor_list<Dim, Scalar>(grid, src, tgt, same, t.list);
-      compute_pair_kernels<Dim, Scalar>(k, dom, src, tgt, t);
-      return t;
-    };
-    const std::string what = label(Dim, sizeof(Scalar), mask, "pair builder");
-    for (int n : {std::max(scaled(700), 520), scaled(150)}) {  // 2 blocks of 512, then a smaller set into the reused buffers
-      VecList<Dim, Scalar> x(static_cast<std::size_t>(n));
-      for (auto& p : x)
-        for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
-      CellGrid<Dim, Scalar> grid(dom, dom.min, dom.max, k.support());
-      grid.build(x);
-      PairTable<Dim, Scalar> t;
-      builder.build(grid, k, std::span<const Vec<Dim, Scalar>>(x), std::span<const Vec<Dim, Scalar>>(x), true, false, t);
-      compare<Dim, Scalar>(t.list, brute_force(dom, x, x, true, k.support()), true, what + " unsorted");
-      same_values(t, reference(grid, x, x, true), what + " unsorted");
-      // Sources in cell order: rows come out ascending without the sort.
-      VecList<Dim, Scalar> xs;
-      for (Index i : grid.order()) xs.push_back(x[static_cast<std::size_t>(i)]);
-      grid.build(xs);
-      builder.build(grid, k, std::span<const Vec<Dim, Scalar>>(xs), std::span<const Vec<Dim, Scalar>>(xs), true, true, t);
-      compare<Dim, Scalar>(t.list, brute_force(dom, xs, xs, true, k.support()), true, what + " cell order");
-      same_values(t, reference(grid, xs, xs, true), what + " cell order");
-      // Another source set (walls in cell order), targets unsorted.
-      VecList<Dim, Scalar> xb(static_cast<std::size_t>(n / 2));
-      for (auto& p : xb)
-        for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
-      CellGrid<Dim, Scalar> wgrid(dom, dom.min, dom.max, k.support());
-      wgrid.build(xb);
-      VecList<Dim, Scalar> xbs;
-      for (Index i : wgrid.order()) xbs.push_back(xb[static_cast<std::size_t>(i)]);
-      wgrid.build(xbs);
-      builder.build(wgrid, k, std::span<const Vec<Dim, Scalar>>(xbs), std::span<const Vec<Dim, Scalar>>(x), false, true, t);
-      compare<Dim, Scalar>(t.list, brute_force(dom, xbs, x, false, k.support()), false, what + " other set");
-      same_values(t, reference(wgrid, xbs, x, false), what + " other set");
-    }
-  }
-}
-
 }  // namespace
 
 TEST_CASE("random and clustered sets match brute force") {
@@ -671,24 +420,4 @@ TEST_CASE("Morton order is a stable permutation and reorder keeps pairs") {
   check_morton_reorder<2, double>();
   check_morton_reorder<3, float>();
   check_morton_reorder<3, double>();
-}
-
-TEST_CASE("cached pair kernels match the kernel of the min-image distance") {
-  const ThreadScope one(1);
-  check_pair_kernels<2, float, CubicSpline<2, float>>();
-  check_pair_kernels<2, double, CubicSpline<2, double>>();
-  check_pair_kernels<3, float, WendlandC2<3, float>>();
-  check_pair_kernels<3, double, WendlandC2<3, double>>();
-  check_pair_kernels<2, double, WendlandC2<2, double>>();
-  check_pair_kernels<3, double, CubicSpline<3, double>>();
-}
-
-TEST_CASE("PairBuilder matches brute force and the three-pass builder") {
-  const ThreadScope one(1);
-  check_pair_builder<2, float, CubicSpline<2, float>>();
-  check_pair_builder<3, double, CubicSpline<3, double>>();
-  if (optimised) {  // the slowest case under the sanitizers: two of four combinations there
-    check_pair_builder<2, double, WendlandC2<2, double>>();
-    check_pair_builder<3, float, WendlandC2<3, float>>();
-  }
 }

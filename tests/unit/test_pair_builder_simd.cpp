@@ -7,15 +7,18 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "../support/check.hpp"
+#include "neighbor_reference.hpp"
 #include "unisph/kernel/cubic_spline.hpp"
 #include "unisph/kernel/wendland_c2.hpp"
 #include "unisph/neighbor/cell_grid.hpp"
 #include "unisph/neighbor/pair_builder.hpp"
 
 using namespace unisph;
+using namespace unisph::test;
 
 namespace {
 
@@ -24,22 +27,6 @@ using V = Vec<3, float>;
 template <class T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
-}
-
-/// Rows of |x_i - x_j|^2 < support^2 with r^2 = (dx^2 + dy^2) + dz^2, j ascending.
-std::vector<std::vector<Index>> brute(const std::vector<V>& src, const std::vector<V>& tgt, bool same, float support) {
-  std::vector<std::vector<Index>> rows(tgt.size());
-  volatile float lim = support * support;  // volatile: keep the products below unfused
-  for (std::size_t i = 0; i < tgt.size(); ++i)
-    for (std::size_t j = 0; j < src.size(); ++j) {
-      if (same && i == j) continue;
-      volatile float dx = tgt[i][0] - src[j][0], dy = tgt[i][1] - src[j][1], dz = tgt[i][2] - src[j][2];
-      volatile float xx = dx * dx, yy = dy * dy, zz = dz * dz;
-      volatile float s = xx + yy;
-      volatile float r2 = s + zz;
-      if (r2 < lim) rows[i].push_back(static_cast<Index>(j));
-    }
-  return rows;
 }
 
 template <class Kernel>
@@ -60,13 +47,7 @@ void check_set(const Kernel& k, const std::vector<V>& src_in, const std::vector<
             what << ": the two selections give different pairs");
   CHECK_MSG(same_bits(fast.w, portable.w) && same_bits(fast.grad_w, portable.grad_w),
             what << ": the two selections give different kernel values");
-  const auto rows = brute(src, targets, same, k.support());
-  bool equal = fast.rows() == static_cast<Index>(rows.size());
-  for (Index i = 0; equal && i < fast.rows(); ++i) {
-    const auto r = fast.list.row(i);
-    equal = std::vector<Index>(r.begin(), r.end()) == rows[static_cast<std::size_t>(i)];
-  }
-  CHECK_MSG(equal, what << ": pairs differ from brute force");
+  compare<3, float>(fast.list, brute_force(dom, src, targets, same, k.support()), same, std::string(what) + " vs brute force");
 }
 
 }  // namespace
