@@ -236,17 +236,14 @@ void check_solver(Checker& k) {
   k.in("solver.tolerance", s.tolerance, 0.0, 0.1, true, false);
   k.in("solver.divergence_tolerance", s.divergence_tolerance, 0.0, 0.1, true, false);
   k.in("solver.max_iterations", s.max_iterations, 2, INFINITY, false, false);
-  k.in("solver.min_iterations", s.min_iterations, 1, INFINITY, false, false);
-  if (!k.d.bad("solver.min_iterations") && !k.d.bad("solver.max_iterations") &&
-      s.min_iterations > s.max_iterations)
-    k.d.error("solver.min_iterations", std::to_string(s.min_iterations) + " exceeds solver.max_iterations (" +
-                                           std::to_string(s.max_iterations) + ")");
-  k.in("solver.divergence_min_iterations", s.divergence_min_iterations, 1, INFINITY, false, false);
-  if (!k.d.bad("solver.divergence_min_iterations") && !k.d.bad("solver.max_iterations") &&
-      s.divergence_min_iterations > s.max_iterations)
-    k.d.error("solver.divergence_min_iterations", std::to_string(s.divergence_min_iterations) +
-                                                      " exceeds solver.max_iterations (" +
-                                                      std::to_string(s.max_iterations) + ")");
+  // An iteration minimum: >= 1 and at most max_iterations.
+  const auto minimum = [&](const char* key, int value) {
+    k.in(key, value, 1, INFINITY, false, false);
+    if (!k.d.bad(key) && !k.d.bad("solver.max_iterations") && value > s.max_iterations)
+      k.d.error(key, std::to_string(value) + " exceeds solver.max_iterations (" + std::to_string(s.max_iterations) + ")");
+  };
+  minimum("solver.min_iterations", s.min_iterations);
+  minimum("solver.divergence_min_iterations", s.divergence_min_iterations);
   k.in("solver.alpha", s.alpha, 0.0, 1.0, false, false);
   k.in("solver.warm_start", s.warm_start, 0.0, 1.0, false, false);
   k.in("solver.boundary_pressure_gamma", s.boundary_pressure_gamma, 0.0, 2.0, false, false);
