@@ -11,6 +11,10 @@ using Index = std::int32_t;
 /// Fixed-size position/velocity vector (Eigen, no alignment requirements for Dim = 2, 3).
 template <int Dim, class Scalar>
 using Vec = Eigen::Matrix<Scalar, Dim, 1, Eigen::DontAlign>;
+// Packed (DontAlign): an array of Vec is a strided array of scalars, which the vectorised row
+// loops (UNISPH_SIMD_SUM) read as such.
+static_assert(sizeof(Vec<2, float>) == 2 * sizeof(float) && sizeof(Vec<3, float>) == 3 * sizeof(float) &&
+              sizeof(Vec<2, double>) == 2 * sizeof(double) && sizeof(Vec<3, double>) == 3 * sizeof(double));
 
 template <int Dim>
 concept SupportedDim = Dim == 2 || Dim == 3;

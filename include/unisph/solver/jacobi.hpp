@@ -11,6 +11,41 @@
 
 namespace unisph {
 
+namespace detail {
+/// sum_k c[j_k] g_k over the pairs [kb, ke) of a row (g: the pair gradients, Dim scalars each),
+/// vectorised across the pairs (UNISPH_SIMD_SUM).
+template <int Dim, class Scalar>
+inline Vec<Dim, Scalar> gather_grad_sum(const Index* idx, const Scalar* g, const Scalar* c, Index kb, Index ke) {
+  Scalar s0 = 0, s1 = 0, s2 = 0;
+  UNISPH_SIMD_SUM(s0, s1, s2)
+  for (Index k = kb; k < ke; ++k) {
+    const Scalar cj = c[idx[k]];
+    s0 += cj * g[Dim * k];
+    s1 += cj * g[Dim * k + 1];
+    if constexpr (Dim == 3) s2 += cj * g[Dim * k + 2];
+  }
+  Vec<Dim, Scalar> r;
+  r[0] = s0;
+  r[1] = s1;
+  if constexpr (Dim == 3) r[2] = s2;
+  return r;
+}
+
+/// sum_k u[j_k].g_k over the pairs [kb, ke) of a row (u: Dim scalars per particle).
+template <int Dim, class Scalar>
+inline Scalar gather_dot_sum(const Index* idx, const Scalar* g, const Scalar* u, Index kb, Index ke) {
+  Scalar s = 0;
+  UNISPH_SIMD_SUM(s)
+  for (Index k = kb; k < ke; ++k) {
+    const Index j = idx[k];
+    Scalar d = u[Dim * j] * g[Dim * k] + u[Dim * j + 1] * g[Dim * k + 1];
+    if constexpr (Dim == 3) d += u[Dim * j + 2] * g[Dim * k + 2];
+    s += d;
+  }
+  return s;
+}
+}  // namespace detail
+
 /// Everything a solve reads and the scratch it writes. Spans are sized to the fluid count.
 template <int Dim, class Scalar>
 struct JacobiSystem {
@@ -84,10 +119,14 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
     sys.p_rho2[i] = pr2;
     sys.q[i] = sys.m[i] * pr2;
   };
+  // The neighbour sums are vectorised across a row's pairs (detail::gather_*_sum).
+  const Index* idx = ff.list.indices.data();
+  const Scalar* grad = ff.grad_w.empty() ? nullptr : ff.grad_w[0].data();
+  const Scalar* m_a = sys.m_a.empty() ? nullptr : sys.m_a[0].data();
   auto pressure_pass = [&] {
     parallel_for(n, [&](Index i) {
-      Vec<Dim, Scalar> a = -sys.p_rho2[i] * (sys.grad_sum[i] + sys.gamma * sys.wall_grad[i]);
-      for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) a -= sys.q[ff.list.indices[k]] * ff.grad_w[k];
+      const Vec<Dim, Scalar> a = -sys.p_rho2[i] * (sys.grad_sum[i] + sys.gamma * sys.wall_grad[i]) -
+                                 detail::gather_grad_sum<Dim, Scalar>(idx, grad, sys.q.data(), ff.list.begin(i), ff.list.end(i));
       sys.a_p[i] = a;
       sys.m_a[i] = sys.m[i] * a;
     });
@@ -98,8 +137,8 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
     pressure_pass();
     // Residual s - A p^k and the error of p^k.
     const double err_sum = parallel_sum<double>(n, [&](Index i) -> double {
-      Scalar sum = sys.a_p[i].dot(sys.grad_sum[i] + sys.wall_grad[i]);
-      for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) sum -= sys.m_a[ff.list.indices[k]].dot(ff.grad_w[k]);
+      const Scalar sum = sys.a_p[i].dot(sys.grad_sum[i] + sys.wall_grad[i]) -
+                         detail::gather_dot_sum<Dim, Scalar>(idx, grad, m_a, ff.list.begin(i), ff.list.end(i));
       const Scalar resid = sys.source[i] - dt2 * sum;
       sys.residual[i] = resid;
       // A particle under pressure must meet its target both ways; a free one (p = 0) only

@@ -12,8 +12,13 @@ void compute_density(const PairTable<Dim, Scalar>& ff, const BoundaryView<Dim, S
                      std::span<const Scalar> m, Scalar w0, std::span<Scalar> rho) {
   const bool walls = wall.present();
   parallel_for(ff.rows(), [&](Index i) {
-    Scalar sum = m[i] * w0;
-    for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) sum += m[ff.list.indices[k]] * ff.w[k];
+    // The fluid sum vectorised across the row's pairs (UNISPH_SIMD_SUM).
+    const Index* idx = ff.list.indices.data();
+    const Scalar* w = ff.w.data();
+    Scalar s = 0;
+    UNISPH_SIMD_SUM(s)
+    for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) s += m[idx[k]] * w[k];
+    Scalar sum = m[i] * w0 + s;
     if (walls) {
       const auto& fb = *wall.pairs;
       for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) sum += wall.psi[fb.list.indices[k]] * fb.w[k];
@@ -28,10 +33,17 @@ template <int Dim, class Scalar>
 inline Scalar density_rate_row(Index i, const PairTable<Dim, Scalar>& ff, const BoundaryView<Dim, Scalar>& wall,
                                std::span<const Scalar> m, std::span<const Vec<Dim, Scalar>> u) {
   const Vec<Dim, Scalar> ui = u[i];
+  // Vectorised across the row's pairs (UNISPH_SIMD_SUM).
+  const Index* idx = ff.list.indices.data();
+  const Scalar* g = ff.grad_w.empty() ? nullptr : ff.grad_w[0].data();
+  const Scalar* us = u[0].data();
   Scalar sum = 0;
+  UNISPH_SIMD_SUM(sum)
   for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
-    const Index j = ff.list.indices[k];
-    sum += m[j] * (ui - u[j]).dot(ff.grad_w[k]);
+    const Index j = idx[k];
+    Scalar d = 0;
+    for (int a = 0; a < Dim; ++a) d += (ui[a] - us[Dim * j + a]) * g[Dim * k + a];
+    sum += m[j] * d;
   }
   if (wall.present()) {
     const auto& fb = *wall.pairs;

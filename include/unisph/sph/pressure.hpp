@@ -94,13 +94,23 @@ inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const 
                                std::span<const Scalar> m, std::span<const Scalar> rho, Scalar dt2, Scalar gamma,
                                Vec<Dim, Scalar>* grad_sum_out = nullptr) {
   const Scalar inv_rho2 = Scalar(1) / (rho[i] * rho[i]);
-  Vec<Dim, Scalar> sum_f = Vec<Dim, Scalar>::Zero();
-  Scalar sum_sq = 0;
+  // Vectorised across the row's pairs (UNISPH_SIMD_SUM).
+  const Index* idx = ff.list.indices.data();
+  const Scalar* g = ff.grad_w.empty() ? nullptr : ff.grad_w[0].data();
+  Scalar s0 = 0, s1 = 0, s2 = 0, sum_sq = 0;
+  UNISPH_SIMD_SUM(s0, s1, s2, sum_sq)
   for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
-    const Index j = ff.list.indices[k];
-    sum_f += m[j] * ff.grad_w[k];
-    sum_sq += m[j] * ff.grad_w[k].squaredNorm();
+    const Scalar mj = m[idx[k]];
+    const Scalar g0 = g[Dim * k], g1 = g[Dim * k + 1], g2 = Dim == 3 ? g[Dim * k + Dim - 1] : Scalar(0);
+    s0 += mj * g0;
+    s1 += mj * g1;
+    s2 += mj * g2;
+    sum_sq += mj * (g0 * g0 + g1 * g1 + g2 * g2);
   }
+  Vec<Dim, Scalar> sum_f;
+  sum_f[0] = s0;
+  sum_f[1] = s1;
+  if constexpr (Dim == 3) sum_f[Dim - 1] = s2;
   if (grad_sum_out) *grad_sum_out = sum_f;
   const Vec<Dim, Scalar> d_ii = (-dt2 * inv_rho2) * (sum_f + gamma * sum_b);
   return d_ii.dot(sum_f + sum_b) - dt2 * m[i] * inv_rho2 * sum_sq;

@@ -13,6 +13,17 @@
 #include <omp.h>
 #endif
 
+/// UNISPH_SIMD_SUM(a, b, ...) before a loop: vectorise it, summing into the scalars a, b, ...
+/// in vector lanes (OpenMP `simd reduction(+)`). The loop's sums are then reassociated: the
+/// same bits for a given build and any thread count (the reduction is inside one loop, which
+/// one thread runs), not the bits of the sequential order.
+#define UNISPH_PRAGMA(x) _Pragma(#x)
+#if defined(_OPENMP)
+#define UNISPH_SIMD_SUM(...) UNISPH_PRAGMA(omp simd reduction(+ : __VA_ARGS__))
+#else
+#define UNISPH_SIMD_SUM(...)
+#endif
+
 namespace unisph {
 
 /// Threads the next parallel region will use.
