@@ -251,6 +251,7 @@ std::string summary_json(const RunReport& r) {
   j.key("mean_density_error").value(s.mean_density_error);
   j.key("max_density_error").value(s.max_density_error);
   j.key("max_outside_domain").value(s.max_outside_domain);
+  j.key("max_outside_depth_m").value(s.max_outside_depth);
   j.key("phase_times_s").open('{');
   j.key("neighbors").value(s.time.neighbors);
   j.key("density").value(s.time.density);

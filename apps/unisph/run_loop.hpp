@@ -150,8 +150,9 @@ int run_case(const io::Case& c, RunContext& ctx) {
                     ", but every particle velocity and density is finite; the run goes on");
       if (st.outside_domain > 0 && !warned_outside) {
         log.warning("step " + std::to_string(st.step) + ": " + std::to_string(st.outside_domain) +
-                    " fluid particles are outside the domain box (leaked through a wall or out of an open tank); "
-                    "summary.json max_outside_domain counts them");
+                    " fluid particles are outside the domain box, the deepest " + std::to_string(st.outside_depth) +
+                    " m beyond it (into a wall's sample layers, or out of an open tank); summary.json "
+                    "max_outside_domain and max_outside_depth_m give the worst step");
         warned_outside = true;
       }
       last_written = false;

@@ -114,6 +114,34 @@ TEST_CASE("hydrostatic_iisph") { hydrostatic(Method::iisph); }
 TEST_CASE("hydrostatic_dfsph") { hydrostatic(Method::dfsph); }
 TEST_CASE("hydrostatic_iisph_ric") { hydrostatic(Method::iisph_ric); }
 
+// A fluid particle beyond the domain box (here a lone one just above the top of the box, over
+// an open tank: it falls freely) is counted after every step, with its depth; a scene with
+// every particle inside reports 0.
+TEST_CASE("outside_depth_reported") {
+  const double dx = 0.05;
+  auto scene = column_scene(1.0, 0.5, dx);
+  Solver2 inside(scene, base_config(Method::dfsph));
+  const StepStats a = inside.step();
+  CHECK(a.outside_domain == 0);
+  CHECK(a.outside_depth == 0);
+  const double top = scene.domain.max[1];
+  scene.add_fluid(std::vector<V2>{V2(0.5, top + 0.3 * dx)});
+  Solver2 s(scene, base_config(Method::dfsph));
+  CHECK(s.count_outside_domain() == 1);
+  CHECK(std::abs(s.outside_depth() - 0.3 * dx) < 1e-12);
+  double deepest = 0;
+  for (int k = 0; k < 3; ++k) {
+    const StepStats st = s.step();
+    std::printf("step %lld: %lld outside, deepest %.6f m\n", static_cast<long long>(st.step),
+                static_cast<long long>(st.outside_domain), st.outside_depth);
+    CHECK(st.outside_domain == 1);
+    CHECK(st.outside_depth == s.outside_depth());
+    CHECK(st.outside_depth > 0.2 * dx && st.outside_depth < 0.3 * dx);  // falling back
+    deepest = std::max(deepest, st.outside_depth);
+  }
+  CHECK(s.summary().max_outside_depth == deepest);
+}
+
 TEST_CASE("blended_alpha_one_is_iisph") {
   // Blended(alpha = 1): s = -dt Drho/Dt + (rho0 - rho) = rho0 - rho* (method.md §3).
   Solver2 a(dam_break_scene(0.05), base_config(Method::iisph));

@@ -90,6 +90,9 @@ struct StepStats {
   double density_error = 0;  ///< mean_i max(rho_i/rho0 - 1, 0) of the state after the step
   double max_speed = 0;
   std::int64_t outside_domain = 0;  ///< fluid particles outside the domain box after the step
+  /// How far the deepest of them is beyond the box (m; 0 when none is): tank walls sample
+  /// their first layer dx/2 beyond the box, so a depth below that has not crossed a layer.
+  double outside_depth = 0;
   PhaseTimes time;
   double wall = 0;
 };
@@ -111,6 +114,7 @@ struct RunSummary {
   double mean_density_error = 0;  ///< mean over steps of StepStats::density_error
   double max_density_error = 0;
   std::int64_t max_outside_domain = 0;  ///< most fluid particles outside the domain after any step
+  double max_outside_depth = 0;         ///< largest StepStats::outside_depth of any step (m)
   PhaseTimes time;                 ///< totals
   double particle_steps_per_second = 0;
   double mean_dt = 0;

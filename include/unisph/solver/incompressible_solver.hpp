@@ -59,6 +59,9 @@ class IncompressibleSolver {
   /// Fluid particles outside the domain box on a non-periodic axis (leaked through a wall or
   /// splashed out of an open tank; still inside the neighbour grid, which would throw).
   Index count_outside_domain() const;
+  /// Largest distance of a fluid particle beyond the domain box on a non-periodic axis (0 when
+  /// every particle is inside).
+  double outside_depth() const;
   /// Bytes held by particle fields, neighbour tables, grids and scratch.
   std::size_t bytes() const;
   /// Non-pressure acceleration a_np of the last step (gravity, viscosity, surface tension).

@@ -171,6 +171,7 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
   const auto v_now = std::span<const VecT>(f.v());
   last_.max_speed = std::sqrt(parallel_max<double>(n, 0.0, [&](Index i) { return double(v_now[i].squaredNorm()); }));
   last_.outside_domain = count_outside_domain();
+  last_.outside_depth = last_.outside_domain > 0 ? outside_depth() : 0.0;
   last_.wall = seconds(t_begin, Clock::now());
 
   for (std::size_t k = 0; k < cfg_.solves.size(); ++k) {
@@ -193,6 +194,7 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
   density_error_sum_ += last_.density_error;
   summary_.max_density_error = std::max(summary_.max_density_error, last_.density_error);
   summary_.max_outside_domain = std::max(summary_.max_outside_domain, last_.outside_domain);
+  summary_.max_outside_depth = std::max(summary_.max_outside_depth, last_.outside_depth);
   dt_sum_ += dt_d;
   auto& T = summary_.time;
   T.neighbors += last_.time.neighbors;
@@ -213,6 +215,18 @@ Index IncompressibleSolver<Dim, Scalar, Kernel>::count_outside_domain() const {
     for (int a = 0; a < Dim; ++a)
       if (!d.periodic[a] && (x[i][a] < d.min[a] || x[i][a] > d.max[a])) return 1;
     return 0;
+  });
+}
+
+template <int Dim, class Scalar, class Kernel>
+double IncompressibleSolver<Dim, Scalar, Kernel>::outside_depth() const {
+  const auto x = scene_.fluid.x();
+  const auto& d = scene_.domain;
+  return parallel_max<double>(scene_.fluid.size(), 0.0, [&](Index i) {
+    double depth = 0;
+    for (int a = 0; a < Dim; ++a)
+      if (!d.periodic[a]) depth = std::max({depth, double(d.min[a]) - double(x[i][a]), double(x[i][a]) - double(d.max[a])});
+    return depth;
   });
 }
 
