@@ -1,12 +1,16 @@
 // CellGrid::adopt_order (the solver's Morton reorder without a second grid build) leaves the
 // grid exactly as build() on the permuted positions would: identity order and the same
 // particles in every cell's stencil, for a non-periodic and a periodic domain, in 2D and 3D.
+// CellGrid::mark_empty_stencils marks exactly the cells whose stencil holds nothing, and
+// PairBuilder gives the same table with and without the marks.
 #include <random>
 #include <stdexcept>
 #include <vector>
 
 #include "../support/check.hpp"
+#include "unisph/kernel/cubic_spline.hpp"
 #include "unisph/neighbor/cell_grid.hpp"
+#include "unisph/neighbor/pair_builder.hpp"
 
 using namespace unisph;
 
@@ -49,7 +53,58 @@ void check_adopt(bool periodic) {
   CHECK_MSG(same, Dim << "D" << (periodic ? " periodic" : "") << ": candidates differ from a rebuilt grid");
 }
 
+/// Samples on the faces of the unit box only (a wall-like shell); targets everywhere inside.
+template <int Dim>
+void check_empty_stencils(bool periodic) {
+  using V = Vec<Dim, double>;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  Domain<Dim, double> dom;
+  if (periodic) dom.periodic[0] = true;
+  const double support = 0.05;
+  std::vector<V> shell, targets(4000);
+  for (int k = 0; k < 3000; ++k) {
+    V p;
+    for (int a = 0; a < Dim; ++a) p[a] = u(rng);
+    p[k % Dim] = (k / Dim) % 2 ? 0.999 : 0.001;  // on a face
+    shell.push_back(p);
+  }
+  for (auto& p : targets)
+    for (int a = 0; a < Dim; ++a) p[a] = u(rng);
+  CellGrid<Dim, double> grid(dom, dom.min, dom.max, support);
+  grid.build(shell);
+  const CubicSpline<Dim, double> kernel(support / 2);
+  PairTable<Dim, double> plain, marked;
+  PairBuilder<Dim, double> builder;
+  builder.build(grid, kernel, std::span<const V>(shell), std::span<const V>(targets), false, false, plain);
+  CHECK(!grid.stencil_empty(grid.coord(targets[0])));  // no marks yet: "look"
+  grid.mark_empty_stencils();
+  bool exact = true;
+  Index empty = 0;
+  for (const auto& p : targets) {
+    bool any = false;
+    grid.for_each_candidate(grid.coord(p), [&](Index) { any = true; });
+    exact = exact && grid.stencil_empty(grid.coord(p)) == !any;
+    empty += any ? 0 : 1;
+  }
+  CHECK_MSG(exact, Dim << "D: a stencil mark disagrees with the cell contents");
+  CHECK_MSG(empty > 1000, Dim << "D: only " << empty << " targets far from the shell");
+  builder.build(grid, kernel, std::span<const V>(shell), std::span<const V>(targets), false, false, marked);
+  CHECK_MSG(plain.list.offsets == marked.list.offsets && plain.list.indices == marked.list.indices && plain.w == marked.w,
+            Dim << "D: the marks changed the pair table");
+  grid.build(targets);  // a new build drops the marks
+  bool cleared = true;
+  for (const auto& p : targets) cleared = cleared && !grid.stencil_empty(grid.coord(p));
+  CHECK_MSG(cleared, Dim << "D: marks survived a build()");
+}
+
 }  // namespace
+
+TEST_CASE("mark_empty_stencils marks exactly the empty stencils") {
+  check_empty_stencils<2>(false);
+  check_empty_stencils<3>(false);
+  check_empty_stencils<3>(true);
+}
 
 TEST_CASE("adopt_order equals a rebuild on the permuted positions") {
   check_adopt<2>(false);

@@ -82,6 +82,7 @@ class CellGrid {
   /// grid on a non-periodic axis (ids name the particle; empty ids: the index is used).
   void build(std::span<const VecT> x, std::span<const std::int64_t> ids = {}) {
     const Index n = static_cast<Index>(x.size());
+    stencil_empty_.clear();  // the marks of mark_empty_stencils() belonged to the old contents
     cell_of_.resize(static_cast<std::size_t>(n));
     // First pass: validate and compute cells. The first bad particle (lowest index) is reported.
     const Index bad = parallel_reduce(
@@ -111,6 +112,36 @@ class CellGrid {
     if (!std::equal(applied.begin(), applied.end(), sorted_.begin(), sorted_.end()))
       throw std::logic_error("CellGrid::adopt_order: the particles were not put in this grid's order()");
     parallel_for(static_cast<Index>(sorted_.size()), [&](Index k) { sorted_[static_cast<std::size_t>(k)] = k; });
+  }
+
+  /// Marks every cell whose whole stencil (itself and its neighbours) holds no particle, for
+  /// stencil_empty(). For grids built once and searched many times (static wall samples, where
+  /// most fluid particles are far from any wall); the next build() drops the marks.
+  void mark_empty_stencils() {
+    std::vector<unsigned char> empty(rank_.size(), 1);
+    parallel_for(static_cast<Index>(rank_.size()), [&](Index l) {
+      Coord c;
+      std::int64_t rest = l;
+      for (int a = 0; a < Dim; ++a) {
+        c[a] = rest % dims_[a];
+        rest /= dims_[a];
+      }
+      Stencil st;
+      neighbor_cells(c, st);
+      for (int k = 0; k < st.count; ++k) {
+        const auto r = static_cast<std::size_t>(st.rank[static_cast<std::size_t>(k)]);
+        if (cell_start_[r + 1] > cell_start_[r]) {
+          empty[static_cast<std::size_t>(l)] = 0;
+          break;
+        }
+      }
+    });
+    stencil_empty_.swap(empty);
+  }
+  /// True when mark_empty_stencils() found no particle in the stencil of cell c (false without
+  /// marks: the caller must then look).
+  bool stencil_empty(const Coord& c) const {
+    return !stencil_empty_.empty() && stencil_empty_[static_cast<std::size_t>(linear_of(c))] != 0;
   }
 
   /// Particle indices ordered by cell Morton rank (stable): new[k] = old[order()[k]].
@@ -194,7 +225,8 @@ class CellGrid {
   }
 
   std::size_t bytes() const {
-    return (rank_.capacity() + cell_start_.capacity() + fill_.capacity() + cell_of_.capacity() + sorted_.capacity()) * sizeof(Index);
+    return (rank_.capacity() + cell_start_.capacity() + fill_.capacity() + cell_of_.capacity() + sorted_.capacity()) * sizeof(Index) +
+           stencil_empty_.capacity();
   }
 
  private:
@@ -249,6 +281,7 @@ class CellGrid {
   std::vector<Index> fill_;
   std::vector<Index> cell_of_;     // rank of each particle's cell (build() scratch)
   std::vector<Index> sorted_;      // particle indices by cell rank
+  std::vector<unsigned char> stencil_empty_;  // per linear cell, from mark_empty_stencils()
 };
 
 }  // namespace unisph

@@ -182,6 +182,7 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
     order_.assign(wall_grid_.order().begin(), wall_grid_.order().end());
     scene_.boundary.reorder(order_);
     wall_grid_.build(scene_.boundary.x(), scene_.boundary.id());
+    wall_grid_.mark_empty_stencils();  // most fluid particles are far from every wall
     const auto vol = scene_.boundary[scene_.wall_volume];
     psi_.resize(vol.size());
     for (std::size_t b = 0; b < vol.size(); ++b) psi_[b] = scene_.rho0 * vol[b];
