@@ -96,8 +96,8 @@ Row measure(long target_n, int reps, double h_over_dx) {
     row.builder_ns = per * best_seconds(reps, [&] {
       builder.build(grid, kernel, std::span<const V>(x), std::span<const V>(x), true, true, tb);
     });
-    // The two builders sum the squared distance in different orders, so a pair within an ulp of
-    // the support (where W is ~0) may be in one table only.
+    // Every builder rounds the squared distance the same way (detail::squared_norm_unfused and
+    // the selections), so all tables hold the same pairs, native builds included.
     PairTable<3, Scalar> tp;
     PairBuilder<3, Scalar> portable;
     portable.simd = false;
@@ -106,8 +106,8 @@ Row measure(long target_n, int reps, double h_over_dx) {
     });
     if (tp.list.indices != tb.list.indices || tp.w != tb.w)
       std::fprintf(stderr, "error: N = %d: the AVX-512 and portable selections differ\n", n);
-    if (tb.nnz() != t.nnz())
-      std::fprintf(stderr, "note: N = %d: PairBuilder %d pairs, build_neighbor_list %d (pairs at the support, decided by rounding)\n", n, tb.nnz(), t.nnz());
+    if (tb.list.offsets != t.list.offsets || tb.list.indices != t.list.indices)
+      std::fprintf(stderr, "error: N = %d: PairBuilder (%d pairs) and build_neighbor_list (%d) differ\n", n, tb.nnz(), t.nnz());
   }
   return row;
 }

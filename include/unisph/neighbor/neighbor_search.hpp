@@ -7,6 +7,7 @@
 
 #include "unisph/neighbor/cell_grid.hpp"
 #include "unisph/neighbor/neighbor_list.hpp"
+#include "unisph/neighbor/select_avx512.hpp"
 #include "unisph/util/parallel.hpp"
 
 namespace unisph {
@@ -26,7 +27,7 @@ void build_neighbor_list(const CellGrid<Dim, Scalar>& grid, std::span<const Vec<
     grid.for_each_candidate(grid.coord(xi), [&](Index j) {
       if (same_set && j == i) return;
       const auto& xj = sources[static_cast<std::size_t>(j)];
-      const Scalar r2 = periodic ? dom.delta(xi, xj).squaredNorm() : (xi - xj).squaredNorm();
+      const Scalar r2 = detail::squared_norm_unfused(periodic ? dom.delta(xi, xj) : Vec<Dim, Scalar>(xi - xj));
       if (r2 < r2max) emit(j);
     });
   };

@@ -27,6 +27,17 @@
 
 namespace unisph::detail {
 
+/// |d|^2 summed axis by axis (x, then y, then z) and never contracted into FMAs: the rounding of
+/// PairBuilder's selection (portable and AVX-512), for the other places that decide "inside the
+/// support" (build_neighbor_list, IncompressibleSolver::for_each_fluid_near), so that a pair
+/// within an ulp of the support is in all of them or in none, in native builds too.
+template <class V>
+UNISPH_NO_FP_CONTRACT inline typename V::Scalar squared_norm_unfused(const V& d) {
+  typename V::Scalar s = 0;
+  for (int a = 0; a < V::RowsAtCompileTime; ++a) s += d[a] * d[a];
+  return s;
+}
+
 /// True when the running CPU supports AVX-512F (and this compiler can target it).
 inline bool cpu_has_avx512() {
 #if UNISPH_HAVE_AVX512_SELECT

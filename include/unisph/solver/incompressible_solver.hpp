@@ -78,7 +78,7 @@ class IncompressibleSolver {
     const Scalar r2max = kernel_.support() * kernel_.support();
     fluid_grid_.for_each_candidate(fluid_grid_.coord(x), [&](Index j) {
       const VecT d = scene_.domain.delta(x, xs[j]);
-      const Scalar r2 = d.squaredNorm();
+      const Scalar r2 = detail::squared_norm_unfused(d);  // rounded as the pair tables are
       if (r2 < r2max) f(j, std::sqrt(r2));
     });
   }
