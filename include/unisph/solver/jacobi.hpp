@@ -121,8 +121,8 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
   };
   // The neighbour sums are vectorised across a row's pairs (detail::gather_*_sum).
   const Index* idx = ff.list.indices.data();
-  const Scalar* grad = ff.grad_w.empty() ? nullptr : ff.grad_w[0].data();
-  const Scalar* m_a = sys.m_a.empty() ? nullptr : sys.m_a[0].data();
+  const Scalar* grad = scalar_data(ff.grad_w);
+  const Scalar* m_a = scalar_data(sys.m_a);
   auto pressure_pass = [&] {
     parallel_for(n, [&](Index i) {
       const Vec<Dim, Scalar> a = -sys.p_rho2[i] * (sys.grad_sum[i] + sys.gamma * sys.wall_grad[i]) -

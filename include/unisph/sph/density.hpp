@@ -35,8 +35,8 @@ inline Scalar density_rate_row(Index i, const PairTable<Dim, Scalar>& ff, const 
   const Vec<Dim, Scalar> ui = u[i];
   // Vectorised across the row's pairs (UNISPH_SIMD_SUM).
   const Index* idx = ff.list.indices.data();
-  const Scalar* g = ff.grad_w.empty() ? nullptr : ff.grad_w[0].data();
-  const Scalar* us = u[0].data();
+  const Scalar* g = scalar_data(ff.grad_w);
+  const Scalar* us = scalar_data(u);
   Scalar sum = 0;
   UNISPH_SIMD_SUM(sum)
   for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {

@@ -96,7 +96,7 @@ inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const 
   const Scalar inv_rho2 = Scalar(1) / (rho[i] * rho[i]);
   // Vectorised across the row's pairs (UNISPH_SIMD_SUM).
   const Index* idx = ff.list.indices.data();
-  const Scalar* g = ff.grad_w.empty() ? nullptr : ff.grad_w[0].data();
+  const Scalar* g = scalar_data(ff.grad_w);
   Scalar s0 = 0, s1 = 0, s2 = 0, sum_sq = 0;
   UNISPH_SIMD_SUM(s0, s1, s2, sum_sq)
   for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
