@@ -78,14 +78,16 @@ void check_empty_stencils(bool periodic) {
   PairBuilder<Dim, double> builder;
   builder.build(grid, kernel, std::span<const V>(shell), std::span<const V>(targets), false, false, plain);
   CHECK(!grid.stencil_empty(grid.coord(targets[0])));  // no marks yet: "look"
+  // Which stencils hold a sample, looked up before the marks (the lookups consult them after).
+  std::vector<bool> any(targets.size(), false);
+  for (std::size_t t = 0; t < targets.size(); ++t)
+    grid.for_each_candidate(grid.coord(targets[t]), [&](Index) { any[t] = true; });
   grid.mark_empty_stencils();
   bool exact = true;
   Index empty = 0;
-  for (const auto& p : targets) {
-    bool any = false;
-    grid.for_each_candidate(grid.coord(p), [&](Index) { any = true; });
-    exact = exact && grid.stencil_empty(grid.coord(p)) == !any;
-    empty += any ? 0 : 1;
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    exact = exact && grid.stencil_empty(grid.coord(targets[t])) == !any[t];
+    empty += any[t] ? 0 : 1;
   }
   CHECK_MSG(exact, Dim << "D: a stencil mark disagrees with the cell contents");
   CHECK_MSG(empty > 1000, Dim << "D: only " << empty << " targets far from the shell");

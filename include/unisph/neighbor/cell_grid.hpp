@@ -118,16 +118,11 @@ class CellGrid {
   /// stencil_empty(). For grids built once and searched many times (static wall samples, where
   /// most fluid particles are far from any wall); the next build() drops the marks.
   void mark_empty_stencils() {
+    stencil_empty_.clear();  // neighbor_cells() below must look at every cell
     std::vector<unsigned char> empty(rank_.size(), 1);
     parallel_for(static_cast<Index>(rank_.size()), [&](Index l) {
-      Coord c;
-      std::int64_t rest = l;
-      for (int a = 0; a < Dim; ++a) {
-        c[a] = rest % dims_[a];
-        rest /= dims_[a];
-      }
       Stencil st;
-      neighbor_cells(c, st);
+      neighbor_cells(coord_of_linear(l), st);
       for (int k = 0; k < st.count; ++k) {
         const auto r = static_cast<std::size_t>(st.rank[static_cast<std::size_t>(k)]);
         if (cell_start_[r + 1] > cell_start_[r]) {
@@ -139,7 +134,7 @@ class CellGrid {
     stencil_empty_.swap(empty);
   }
   /// True when mark_empty_stencils() found no particle in the stencil of cell c (false without
-  /// marks: the caller must then look).
+  /// marks). neighbor_cells() then returns an empty stencil without looking.
   bool stencil_empty(const Coord& c) const {
     return !stencil_empty_.empty() && stencil_empty_[static_cast<std::size_t>(linear_of(c))] != 0;
   }
@@ -188,6 +183,10 @@ class CellGrid {
 
   /// The (up to 3^Dim) cells around c, ascending by Morton rank.
   void neighbor_cells(const Coord& c, Stencil& st) const {
+    if (stencil_empty(c)) {  // marked by mark_empty_stencils(): nothing to look up
+      st.count = 0;
+      return;
+    }
     // Insertion-sorted as they come (27 ranks, cheaper than std::sort; no two are equal).
     int count = 0;
     for (int k = 0; k < stencil; ++k) {

@@ -195,12 +195,10 @@ class PairBuilder {
         const VecT xi = targets[static_cast<std::size_t>(i)];
         const auto c = grid.coord(xi);
         if (!have || c != last) {  // targets in cell order share their candidates
+          grid.neighbor_cells(c, stencil);  // empty at once where the grid marked it so
           last = c;
           have = true;
           nc = 0;
-          // (A grid with marked empty stencils, e.g. the static walls, skips the lookups.)
-          if (!grid.stencil_empty(c)) grid.neighbor_cells(c, stencil);
-          else stencil.count = 0;
           grid.for_each_cell_range(stencil, [&](const Index* p, const Index* e) {
             buf.reserve_candidates(static_cast<std::size_t>(nc + (e - p)));
             for (; p != e; ++p, ++nc) {
