@@ -14,9 +14,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <random>
 #include <vector>
 
+#include "jittered_block.hpp"
 #include "unisph/kernel/cubic_spline.hpp"
 #include "unisph/neighbor/cell_grid.hpp"
 #include "unisph/neighbor/pair_builder.hpp"
@@ -42,23 +42,9 @@ int main(int argc, char** argv) {
   Domain<3, Scalar> dom;
   dom.min = V::Zero();
   dom.max = V::Constant(Scalar(side) * dx);
-  std::vector<V> x;
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> jitter(-0.05, 0.05);
-  for (long k = 0; k < side; ++k)
-    for (long j = 0; j < side; ++j)
-      for (long i = 0; i < side; ++i)
-        x.emplace_back(Scalar((i + 0.5 + jitter(rng)) * double(dx)), Scalar((j + 0.5 + jitter(rng)) * double(dx)),
-                       Scalar((k + 0.5 + jitter(rng)) * double(dx)));
   const CubicSpline<3, Scalar> kernel(dx);
   CellGrid<3, Scalar> grid(dom, dom.min, dom.max, kernel.support());
-  grid.build(x);
-  {
-    std::vector<V> sorted;
-    for (Index i : grid.order()) sorted.push_back(x[static_cast<std::size_t>(i)]);
-    x.swap(sorted);
-  }
-  grid.build(x);
+  const std::vector<V> x = jittered_block<Scalar>(side, dx, grid);
   const Index n = static_cast<Index>(x.size());
   const auto un = static_cast<std::size_t>(n);
   std::vector<Scalar> m(un, rho0 * dx * dx * dx), rho(un), drho(un, 0), diag0(un);

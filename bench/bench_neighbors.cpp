@@ -18,10 +18,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <random>
 #include <string>
 #include <vector>
 
+#include "jittered_block.hpp"
 #include "unisph/kernel/cubic_spline.hpp"
 #include "unisph/kernel/wendland_c2.hpp"
 #include "unisph/neighbor/cell_grid.hpp"
@@ -59,26 +59,10 @@ Row measure(long target_n, int reps, double h_over_dx) {
   Domain<3, Scalar> dom;
   dom.min = V::Zero();
   dom.max = V::Constant(Scalar(side) * dx);
-  std::vector<V> x;
-  x.reserve(static_cast<std::size_t>(side * side * side));
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> jitter(-0.05, 0.05);
-  for (long k = 0; k < side; ++k)
-    for (long j = 0; j < side; ++j)
-      for (long i = 0; i < side; ++i)
-        x.emplace_back(Scalar((i + 0.5 + jitter(rng)) * double(dx)), Scalar((j + 0.5 + jitter(rng)) * double(dx)),
-                       Scalar((k + 0.5 + jitter(rng)) * double(dx)));
-  const Index n = static_cast<Index>(x.size());
   const Kernel kernel(Scalar(h_over_dx) * dx);
   CellGrid<3, Scalar> grid(dom, dom.min, dom.max, kernel.support());
-  // Morton reorder, as the solver does before a search.
-  grid.build(x);
-  {
-    std::vector<V> sorted;
-    sorted.reserve(x.size());
-    for (Index i : grid.order()) sorted.push_back(x[static_cast<std::size_t>(i)]);
-    x.swap(sorted);
-  }
+  const std::vector<V> x = jittered_block<Scalar>(side, dx, grid);  // Morton-ordered, as the solver's
+  const Index n = static_cast<Index>(x.size());
   Row row{std::is_same_v<Scalar, float> ? "float" : "double", long(n), 0, 0, 0, 0, 0, 0, 0, 0};
   const double per = 1e9 / double(n);
   row.grid_ns = per * best_seconds(reps, [&] { grid.build(x); });
