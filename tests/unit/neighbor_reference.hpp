@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../support/check.hpp"
@@ -106,8 +107,23 @@ std::vector<std::vector<Index>> brute_force(const Domain<Dim, Scalar>& dom, cons
 template <int Dim, class Scalar>
 std::size_t compare(const NeighborList& nl, const std::vector<std::vector<Index>>& ref, bool same_set,
                     const std::string& what) {
-  bool ok = nl.rows() == static_cast<Index>(ref.size()) && nl.offsets.size() == ref.size() + 1 && nl.offsets[0] == 0 &&
-            nl.nnz() == static_cast<Index>(nl.indices.size());
+  bool ok = nl.rows() == static_cast<Index>(ref.size()) && nl.offsets.size() == ref.size() + 1;
+  if (ok && nl.packed()) {
+    ok = nl.offsets[0] == 0 && nl.nnz() == static_cast<Index>(nl.indices.size());
+  } else if (ok) {
+    // Blocked (PairBuilder): every row inside the arrays, no two rows overlapping, nnz their sum.
+    ok = nl.ends.size() == ref.size();
+    std::vector<std::pair<Index, Index>> ranges;
+    Index sum = 0;
+    for (Index i = 0; ok && i < nl.rows(); ++i) {
+      ok = 0 <= nl.begin(i) && nl.begin(i) <= nl.end(i) && nl.end(i) <= static_cast<Index>(nl.indices.size());
+      if (nl.end(i) > nl.begin(i)) ranges.emplace_back(nl.begin(i), nl.end(i));
+      sum += nl.end(i) - nl.begin(i);
+    }
+    std::sort(ranges.begin(), ranges.end());
+    for (std::size_t r = 1; ok && r < ranges.size(); ++r) ok = ranges[r - 1].second <= ranges[r].first;
+    ok = ok && sum == nl.nnz();
+  }
   CHECK_MSG(ok, what << ": CSR shape");
   if (!ok) return 0;
   int reported = 0;

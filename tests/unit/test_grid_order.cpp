@@ -92,7 +92,8 @@ void check_empty_stencils(bool periodic) {
   CHECK_MSG(exact, Dim << "D: a stencil mark disagrees with the cell contents");
   CHECK_MSG(empty > 1000, Dim << "D: only " << empty << " targets far from the shell");
   builder.build(grid, kernel, std::span<const V>(shell), std::span<const V>(targets), false, false, marked);
-  CHECK_MSG(plain.list.offsets == marked.list.offsets && plain.list.indices == marked.list.indices && plain.w == marked.w,
+  const auto a = packed(plain), b = packed(marked);
+  CHECK_MSG(a.list.offsets == b.list.offsets && a.list.indices == b.list.indices && a.w == b.w,
             Dim << "D: the marks changed the pair table");
   grid.build(targets);  // a new build drops the marks
   bool cleared = true;

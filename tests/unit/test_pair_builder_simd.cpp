@@ -43,7 +43,9 @@ void check_set(const Kernel& k, const std::vector<V>& src_in, const std::vector<
   b_portable.simd = false;
   b_fast.build(grid, k, std::span<const V>(src), std::span<const V>(targets), same, true, fast);
   b_portable.build(grid, k, std::span<const V>(src), std::span<const V>(targets), same, true, portable);
-  CHECK_MSG(same_bits(fast.list.offsets, portable.list.offsets) && same_bits(fast.list.indices, portable.list.indices),
+  // (Both builders are fresh, so both tables have the same layout: compared as they are.)
+  CHECK_MSG(same_bits(fast.list.offsets, portable.list.offsets) && same_bits(fast.list.ends, portable.list.ends) &&
+                same_bits(fast.list.indices, portable.list.indices),
             what << ": the two selections give different pairs");
   CHECK_MSG(same_bits(fast.w, portable.w) && same_bits(fast.grad_w, portable.grad_w),
             what << ": the two selections give different kernel values");

@@ -76,7 +76,8 @@ void check_pair_builder() {
     const auto dom = box_domain<Dim, Scalar>(0, 1, mask);
     const Kernel k(Scalar(Dim == 2 ? 0.03 : 0.06));
     PairBuilder<Dim, Scalar> builder;
-    auto same_values = [&](const PairTable<Dim, Scalar>& a, const PairTable<Dim, Scalar>& b, const std::string& what) {
+    auto same_values = [&](const PairTable<Dim, Scalar>& blocked, const PairTable<Dim, Scalar>& b, const std::string& what) {
+      const PairTable<Dim, Scalar> a = packed(blocked);  // the builder's rows, without the gaps
       bool lists = a.list.offsets == b.list.offsets && a.list.indices == b.list.indices;
       CHECK_MSG(lists, what << ": lists differ");
       if (!lists) return;
@@ -123,6 +124,26 @@ void check_pair_builder() {
       builder.build(wgrid, k, std::span<const Vec<Dim, Scalar>>(xbs), std::span<const Vec<Dim, Scalar>>(x), false, true, t);
       compare<Dim, Scalar>(t.list, brute_force(dom, xbs, x, false, k.support()), false, what + " other set");
       same_values(t, reference(wgrid, xbs, x, false), what + " other set");
+      // The same particles packed closer (the same count, ~2x the pairs): every block outgrows
+      // the region the last build left it, and writes its later rows to its buffer. (On the
+      // multi-block set: the small one has too few pairs to outgrow the 64 spare slots.)
+      if (n < int(PairBuilder<Dim, Scalar>::block)) continue;
+      VecList<Dim, Scalar> xd;
+      for (const auto& p : xs) xd.push_back(Scalar(0.8) * p);
+      grid.build(xd);
+      VecList<Dim, Scalar> xds;
+      for (Index i : grid.order()) xds.push_back(xd[static_cast<std::size_t>(i)]);
+      grid.build(xds);
+      builder.build(grid, k, std::span<const Vec<Dim, Scalar>>(xds), std::span<const Vec<Dim, Scalar>>(xds), true, true, t);
+      CHECK_MSG(builder.overflowed() > 0 && builder.overflowed() < std::size_t(t.nnz()),
+                what << ": denser set: " << builder.overflowed() << " of " << t.nnz() << " pairs overflowed");
+      compare<Dim, Scalar>(t.list, brute_force(dom, xds, xds, true, k.support()), true, what + " denser");
+      same_values(t, reference(grid, xds, xds, true), what + " denser");
+      // Again: now every row fits where the last build left room.
+      builder.build(grid, k, std::span<const Vec<Dim, Scalar>>(xds), std::span<const Vec<Dim, Scalar>>(xds), true, true, t);
+      CHECK_MSG(builder.overflowed() == 0, what << ": a rebuild of the same set overflowed " << builder.overflowed() << " pairs");
+      compare<Dim, Scalar>(t.list, brute_force(dom, xds, xds, true, k.support()), true, what + " denser again");
+      same_values(t, reference(grid, xds, xds, true), what + " denser again");
     }
   }
 }

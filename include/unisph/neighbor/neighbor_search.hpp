@@ -33,6 +33,8 @@ void build_neighbor_list(const CellGrid<Dim, Scalar>& grid, std::span<const Vec<
   };
   out.offsets.resize(static_cast<std::size_t>(n) + 1);
   out.offsets[0] = 0;
+  out.ends.clear();  // packed
+  out.pairs = 0;
   parallel_for(n, [&](Index i) {
     Index count = 0;
     visit(i, [&](Index) { ++count; });
@@ -53,8 +55,8 @@ template <int Dim, class Scalar, class Kernel>
 void compute_pair_kernels(const Kernel& kernel, const Domain<Dim, Scalar>& dom, std::span<const Vec<Dim, Scalar>> sources,
                           std::span<const Vec<Dim, Scalar>> targets, PairTable<Dim, Scalar>& t) {
   const Index n = t.list.rows();
-  t.w.resize(static_cast<std::size_t>(t.list.nnz()));
-  t.grad_w.resize(static_cast<std::size_t>(t.list.nnz()));
+  t.w.resize(t.list.indices.size());
+  t.grad_w.resize(t.list.indices.size());
   const bool periodic = dom.any_periodic();
   parallel_for(n, [&](Index i) {
     const auto& xi = targets[static_cast<std::size_t>(i)];

@@ -2,20 +2,24 @@
 /// Single-pass construction of a PairTable (neighbour list + cached W_ij and grad W_ij).
 ///
 /// build_neighbor_list + compute_pair_kernels make three sweeps (count, fill, kernels) and
-/// sort every row. This builder makes one: fixed blocks of target particles append their rows
-/// to per-block buffers that persist between calls, and a copy pass packs them into CSR.
+/// sort every row. This builder makes one, and writes every row in place: fixed blocks of
+/// target particles write their rows into the table's arrays, each block into a region sized
+/// from its own pair count in the previous build (plus an eighth and 64 pairs), so the table is
+/// blocked (NeighborList::ends: unused slots between blocks) and there is no copy pass. A block
+/// that outgrows its region (the first build, or a block whose particles got denser) writes its
+/// remaining rows into a buffer of its own, which is appended after the regions, in block order.
 ///
 /// Targets that share a cell (consecutive targets in cell order) share one candidate set: the
 /// positions of every source in the 3^Dim cells around it, gathered once into per-axis arrays.
 /// Each target then tests all candidates in a branch-free loop the compiler vectorises, keeps
-/// the indices that pass (|x_i - x_j| < support, stable compaction) and evaluates the kernel
-/// for those only (3D float without periodic axes: the AVX-512 selection of select_avx512.hpp
-/// where the CPU has it). Testing every candidate this way is cheaper than culling cells per
-/// particle.
+/// the survivors (|x_i - x_j| < support, stable compaction: index, r^2 and offset; 3D float
+/// without periodic axes: the AVX-512 selection of select_avx512.hpp where the CPU has it) and
+/// evaluates the kernel for those only, over whole vectors. Testing every candidate this way is
+/// cheaper than culling cells per particle.
 /// When the sources are in cell order (ParticleSet::reorder with the grid's order() just before
 /// the grid was built), the candidates come in ascending j, so rows need no sort; otherwise rows
-/// are sorted. The block layout does not depend on the thread count, so the table is bitwise
-/// identical for any number of threads.
+/// are sorted. The block layout depends only on the previous builds, not on the thread count,
+/// so the table (and where each row sits) is bitwise identical for any number of threads.
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -53,6 +57,10 @@ class PairBuilder {
   /// axes); false forces the portable loops (the tests compare both).
   bool simd = true;
 
+  /// Pairs of the last build that did not fit in their block's region (written to the block's
+  /// buffer, then appended): all of them on the first build, none while the counts stay put.
+  std::size_t overflowed() const { return overflowed_; }
+
   std::size_t bytes() const {
     std::size_t b = 0;
     for (const auto& buf : blocks_) b += buf.bytes();
@@ -61,18 +69,22 @@ class PairBuilder {
 
  private:
   struct Buffer {
-    // The rows of this block.
+    // The rows of this block that did not fit in its region of the table.
     std::vector<Index> j;
     std::vector<Scalar> w;
     std::vector<VecT> g;
-    std::size_t size = 0;
+    std::size_t size = 0;  // pairs in the buffer
+    std::size_t in_place = 0;  // pairs written into the block's region of the table
+    Index overflow_from = 0;  // the first row in the buffer (the block's end: none)
     // The candidate set of the current cell and the per-target scratch.
     std::array<std::vector<Scalar>, Dim> cx;
     std::vector<Index> cj;
     std::vector<Scalar> r2;
     std::vector<Index> keep;
     std::vector<unsigned char> flag;
-    std::vector<Scalar> r2s, f;  // survivors' r^2 and dW/dr / r
+    std::vector<Index> sj;       // survivors' indices
+    std::vector<Scalar> r2s, f, ws;  // survivors' r^2, dW/dr / r and W
+    std::array<std::vector<Scalar>, Dim> sd;  // survivors' x_i - x_j per axis
 
     void reserve_rows(std::size_t more) {
       if (size + more <= j.size()) return;
@@ -86,37 +98,42 @@ class PairBuilder {
       const std::size_t cap = std::max<std::size_t>(2 * cj.size(), n);
       for (auto& c : cx) c.resize(cap);
       cj.resize(cap);
-      r2.resize(cap + 16);  // the AVX-512 selection writes whole vectors of 16
-      keep.resize(cap + 16);
+      r2.resize(cap);
+      keep.resize(cap);
       flag.resize(cap + 8);
-      r2s.resize(cap);
-      f.resize(cap);
-    }
-    /// Insertion sort of one row by j (rows are short, and nearly sorted between reorders).
-    void sort_row(std::size_t b, std::size_t e) {
-      for (std::size_t k = b + 1; k < e; ++k) {
-        const Index jk = j[k];
-        const Scalar wk = w[k];
-        const VecT gk = g[k];
-        std::size_t m = k;
-        while (m > b && j[m - 1] > jk) {
-          j[m] = j[m - 1];
-          w[m] = w[m - 1];
-          g[m] = g[m - 1];
-          --m;
-        }
-        j[m] = jk;
-        w[m] = wk;
-        g[m] = gk;
-      }
+      sj.resize(cap + 16);  // the AVX-512 selection writes whole vectors of 16
+      r2s.resize(cap + 16);
+      f.resize(cap + 16);
+      ws.resize(cap + 16);
+      for (auto& d : sd) d.resize(cap + 16);
     }
     std::size_t bytes() const {
       std::size_t b = j.capacity() * sizeof(Index) + w.capacity() * sizeof(Scalar) + g.capacity() * sizeof(VecT);
       for (const auto& c : cx) b += c.capacity() * sizeof(Scalar);
-      return b + (cj.capacity() + keep.capacity()) * sizeof(Index) + (r2.capacity() + r2s.capacity() + f.capacity()) * sizeof(Scalar) +
-             flag.capacity();
+      for (const auto& d : sd) b += d.capacity() * sizeof(Scalar);
+      return b + (cj.capacity() + keep.capacity() + sj.capacity()) * sizeof(Index) +
+             (r2.capacity() + r2s.capacity() + f.capacity() + ws.capacity()) * sizeof(Scalar) + flag.capacity();
     }
   };
+
+  /// Insertion sort of one row by j (rows are short, and nearly sorted between reorders).
+  static void sort_row(Index* j, Scalar* w, VecT* g, Index len) {
+    for (Index k = 1; k < len; ++k) {
+      const Index jk = j[k];
+      const Scalar wk = w[k];
+      const VecT gk = g[k];
+      Index m = k;
+      while (m > 0 && j[m - 1] > jk) {
+        j[m] = j[m - 1];
+        w[m] = w[m - 1];
+        g[m] = g[m - 1];
+        --m;
+      }
+      j[m] = jk;
+      w[m] = wk;
+      g[m] = gk;
+    }
+  }
 
   /// x_i - x_j on one axis with the minimum image of Domain::delta (len = 0: not periodic).
   static Scalar wrap_axis(Scalar d, Scalar len, Scalar half) {
@@ -166,8 +183,30 @@ class PairBuilder {
                   std::span<const VecT> targets, bool same_set, bool sorted_sources, PairTable<Dim, Scalar>& t) {
     const Index n = static_cast<Index>(targets.size());
     const Index nblocks = (n + block - 1) / block;
-    if (static_cast<Index>(blocks_.size()) < nblocks) blocks_.resize(static_cast<std::size_t>(nblocks));
-    t.list.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
+    const auto nb = static_cast<std::size_t>(nblocks);
+    if (blocks_.size() < nb) blocks_.resize(nb);
+    // The regions: block bk owns the slots [base_[bk], base_[bk] + room_[bk]) of the table.
+    // A different block count (another target set) starts without regions: every row goes to
+    // the buffers on this build, which packs the table.
+    if (room_.size() != nb) room_.assign(nb, 0);
+    base_.resize(nb + 1);
+    base_[0] = 0;
+    for (std::size_t bk = 0; bk < nb; ++bk) base_[bk + 1] = base_[bk] + room_[bk];
+    // Room for `slots` pairs in each of the table's arrays (never shrunk: the layout changes
+    // from build to build; a caller's table may come in with arrays of different sizes).
+    auto fit = [&t](std::size_t slots) {
+      if (t.list.indices.size() < slots) t.list.indices.resize(slots);
+      if (t.w.size() < slots) t.w.resize(slots);
+      if (t.grad_w.size() < slots) t.grad_w.resize(slots);
+    };
+    fit(base_[nb]);
+    t.list.offsets.resize(static_cast<std::size_t>(n) + 1);
+    t.list.ends.resize(static_cast<std::size_t>(n));
+    Index* const t_j = t.list.indices.data();
+    Scalar* const t_w = t.w.data();
+    VecT* const t_g = t.grad_w.data();
+    Index* const row_begin = t.list.offsets.data();
+    Index* const row_end = t.list.ends.data();
     const Scalar r2max = grid.support() * grid.support();
     const auto& dom = grid.domain();
     // Minimum image per axis, as Domain::delta: len = 0 marks a non-periodic axis.
@@ -187,6 +226,9 @@ class PairBuilder {
       Buffer& buf = blocks_[static_cast<std::size_t>(bk)];
       buf.size = 0;
       const Index end = std::min(n, (bk + 1) * block);
+      const std::size_t base = base_[static_cast<std::size_t>(bk)], room = room_[static_cast<std::size_t>(bk)];
+      std::size_t used = 0;
+      buf.overflow_from = end;
       typename CellGrid<Dim, Scalar>::Coord last{};
       typename CellGrid<Dim, Scalar>::Stencil stencil;
       bool have = false;
@@ -208,68 +250,114 @@ class PairBuilder {
             }
           });
         }
-        const std::size_t row_begin = buf.size;
+        Index nk = 0;
+        // Where the row goes: the block's region, or (once the block overflowed) its buffer.
+        std::size_t at = buf.overflow_from == end ? base + used : buf.size;
         if (nc > 0) {
           // Squared distances to every candidate and the ones inside the support (same arithmetic
           // as Domain::delta and the reference builders: d = x_i - x_j per axis, minimum image).
-          Scalar* r2 = buf.r2.data();
-          Index* keep = buf.keep.data();
+          // The survivors' indices, r^2 and offsets go to sj, rr and sd.
           const Index* cj = buf.cj.data();
           const Scalar* cxs[Dim];
           for (int a = 0; a < Dim; ++a) cxs[a] = buf.cx[static_cast<std::size_t>(a)].data();
-          Index nk = -1;
+          Index* sj = buf.sj.data();
+          Scalar* rr = buf.r2s.data();
+          Scalar* sd[Dim];
+          for (int a = 0; a < Dim; ++a) sd[a] = buf.sd[static_cast<std::size_t>(a)].data();
+          nk = -1;
 #if UNISPH_HAVE_AVX512_SELECT
           if constexpr (Dim == 3 && std::is_same_v<Scalar, float> && !Periodic)
             if (use_avx512)
-              nk = detail::select_within_avx512(cxs[0], cxs[1], cxs[2], cj, nc, xi[0], xi[1], xi[2], r2max,
-                                                same_set ? i : Index(-1), r2, keep);
+              nk = detail::select_survivors_avx512(cxs[0], cxs[1], cxs[2], cj, nc, xi[0], xi[1], xi[2], r2max,
+                                                   same_set ? i : Index(-1), sj, rr, sd[0], sd[1], sd[2]);
 #endif
-          if (nk < 0) nk = select_portable<Periodic>(xi, cxs, cj, nc, r2max, same_set ? i : Index(-1), len, half, buf);
-          buf.reserve_rows(static_cast<std::size_t>(nk));
-          Index* out_j = buf.j.data() + buf.size;
-          Scalar* out_w = buf.w.data() + buf.size;
-          VecT* out_g = buf.g.data() + buf.size;
-          // Gather the survivors, then evaluate the kernel in a loop of its own (vectorisable:
-          // no indirection), then scale the offsets by dW/dr / r.
-          Scalar* rr = buf.r2s.data();
-          Scalar* f = buf.f.data();
-          for (Index m = 0; m < nk; ++m) {
-            const Index k = keep[m];
-            out_j[m] = cj[k];
-            rr[m] = r2[k];
-          }
-          kernel.evaluate(rr, out_w, f, nk);
-          for (Index m = 0; m < nk; ++m) {
-            const Index k = keep[m];
-            VecT d;
-            for (int a = 0; a < Dim; ++a) {
-              d[a] = xi[a] - cxs[a][k];
-              if constexpr (Periodic) d[a] = wrap_axis(d[a], len[a], half[a]);
+          if (nk < 0) {
+            nk = select_portable<Periodic>(xi, cxs, cj, nc, r2max, same_set ? i : Index(-1), len, half, buf);
+            const Scalar* r2 = buf.r2.data();
+            const Index* keep = buf.keep.data();
+            for (Index m = 0; m < nk; ++m) {
+              const Index k = keep[m];
+              sj[m] = cj[k];
+              rr[m] = r2[k];
+              for (int a = 0; a < Dim; ++a) {
+                Scalar d = xi[a] - cxs[a][k];
+                if constexpr (Periodic) d = wrap_axis(d, len[a], half[a]);
+                sd[a][m] = d;
+              }
             }
-            out_g[m] = d * f[m];
           }
-          buf.size += static_cast<std::size_t>(nk);
-          if (!sorted_sources) buf.sort_row(row_begin, buf.size);
+          Index* out_j;
+          Scalar* out_w;
+          VecT* out_g;
+          if (buf.overflow_from == end && used + static_cast<std::size_t>(nk) <= room) {
+            out_j = t_j + at;
+            out_w = t_w + at;
+            out_g = t_g + at;
+            used += static_cast<std::size_t>(nk);
+          } else {  // this row and the block's later rows go to the buffer
+            if (buf.overflow_from == end) buf.overflow_from = i;
+            buf.reserve_rows(static_cast<std::size_t>(nk));
+            at = buf.size;
+            out_j = buf.j.data() + at;
+            out_w = buf.w.data() + at;
+            out_g = buf.g.data() + at;
+            buf.size += static_cast<std::size_t>(nk);
+          }
+          // The kernel in a loop of its own (vectorisable: no indirection), then the offsets
+          // scaled by dW/dr / r.
+          // Over whole vectors of 16 (the padding lanes hold r^2 = 0 or earlier survivors, and
+          // their results are not used): no scalar remainder loop.
+          Scalar* f = buf.f.data();
+          Scalar* ws = buf.ws.data();
+          const Index padded = (nk + 15) & ~Index(15);
+          for (Index m = nk; m < padded; ++m) rr[m] = Scalar(0);
+          kernel.evaluate(rr, ws, f, padded);
+          for (Index m = 0; m < nk; ++m) {  // (plain loops: a memmove call costs more for ~30 pairs)
+            out_j[m] = sj[m];
+            out_w[m] = ws[m];
+          }
+          for (Index m = 0; m < nk; ++m)
+            for (int a = 0; a < Dim; ++a) out_g[m][a] = sd[a][m] * f[m];
+          if (!sorted_sources) sort_row(out_j, out_w, out_g, nk);
         }
-        t.list.offsets[static_cast<std::size_t>(i) + 1] = static_cast<Index>(buf.size - row_begin);
+        row_begin[i] = static_cast<Index>(at);  // (a buffer offset for now where i >= overflow_from)
+        row_end[i] = static_cast<Index>(at) + nk;
       }
+      buf.in_place = used;
     });
-    for (Index i = 0; i < n; ++i) t.list.offsets[static_cast<std::size_t>(i) + 1] += t.list.offsets[static_cast<std::size_t>(i)];
-    const auto nnz = static_cast<std::size_t>(t.list.offsets.back());
-    t.list.indices.resize(nnz);
-    t.w.resize(nnz);
-    t.grad_w.resize(nnz);
-    parallel_for(nblocks, [&](Index bk) {
-      const Buffer& buf = blocks_[static_cast<std::size_t>(bk)];
-      const auto at = static_cast<std::ptrdiff_t>(t.list.offsets[static_cast<std::size_t>(bk * block)]);
-      const auto sz = static_cast<std::ptrdiff_t>(buf.size);
-      std::copy(buf.j.begin(), buf.j.begin() + sz, t.list.indices.begin() + at);
-      std::copy(buf.w.begin(), buf.w.begin() + sz, t.w.begin() + at);
-      std::copy(buf.g.begin(), buf.g.begin() + sz, t.grad_w.begin() + at);
-    });
+    // The overflowing blocks' rows, appended after the regions in block order.
+    std::size_t extent = base_[nb], over = 0, pairs = 0;
+    for (std::size_t bk = 0; bk < nb; ++bk) over += blocks_[bk].size;
+    overflowed_ = over;
+    if (over > 0) {
+      fit(extent + over);
+      for (std::size_t bk = 0; bk < nb; ++bk) {
+        const Buffer& buf = blocks_[bk];
+        if (buf.size == 0) continue;
+        std::copy_n(buf.j.begin(), buf.size, t.list.indices.begin() + static_cast<std::ptrdiff_t>(extent));
+        std::copy_n(buf.w.begin(), buf.size, t.w.begin() + static_cast<std::ptrdiff_t>(extent));
+        std::copy_n(buf.g.begin(), buf.size, t.grad_w.begin() + static_cast<std::ptrdiff_t>(extent));
+        const Index end = std::min(n, static_cast<Index>(bk + 1) * block);
+        for (Index i = buf.overflow_from; i < end; ++i) {
+          t.list.offsets[static_cast<std::size_t>(i)] += static_cast<Index>(extent);
+          t.list.ends[static_cast<std::size_t>(i)] += static_cast<Index>(extent);
+        }
+        extent += buf.size;
+      }
+    }
+    // Next build's regions: this build's pairs of each block, an eighth more and 64.
+    for (std::size_t bk = 0; bk < nb; ++bk) {
+      const std::size_t rows = blocks_[bk].in_place + blocks_[bk].size;
+      pairs += rows;
+      room_[bk] = rows + rows / 8 + 64;
+    }
+    t.list.offsets[static_cast<std::size_t>(n)] = static_cast<Index>(extent);
+    t.list.pairs = static_cast<Index>(pairs);
   }
 
   std::vector<Buffer> blocks_;
+  std::vector<std::size_t> room_, base_;  // per block: the slots of its region, where it begins
+  std::size_t overflowed_ = 0;
 };
 
 }  // namespace unisph

@@ -1,7 +1,7 @@
 #pragma once
 /// AVX-512 candidate selection for the pair builder (3D, float, no periodic axis): the squared
-/// distances of 16 candidates per instruction and a compress of the indices that pass, without
-/// a branch per candidate. Compiled for AVX-512 whatever the build's -march and used only when
+/// distances of 16 candidates per instruction and a compress of the survivors (index, r^2,
+/// offset), without a branch per candidate. Compiled for AVX-512 whatever the build's -march and used only when
 /// the CPU has it (checked once at run time); PairBuilder falls back to its portable loops
 /// otherwise. The arithmetic is that of the portable loop (d = x_i - x_j, r^2 = (dx^2 + dy^2)
 /// + dz^2, no fused multiply-add), so both paths accept exactly the same pairs.
@@ -49,17 +49,16 @@ inline bool cpu_has_avx512() {
 }
 
 #if UNISPH_HAVE_AVX512_SELECT
-/// Writes r2[k] = |x - c_k|^2 for the nc candidates and the indices k with r2[k] < lim and
-/// cj[k] != self (ascending) to keep; returns how many. keep and r2 need room for nc rounded
-/// up to 16.
-__attribute__((target("avx512f"), optimize("fp-contract=off"))) inline Index select_within_avx512(
+/// Selects the candidates k with |x - c_k|^2 < lim and cj[k] != self and writes them, in
+/// ascending k, compressed: their indices cj[k] to j_out, r^2 to r2_out and the offsets x - c_k
+/// to dx_out, dy_out, dz_out; returns how many. Every output needs room for nc rounded up to
+/// 16. (Writing the survivors' values, not their positions k, spares the builder a gather.)
+__attribute__((target("avx512f"), optimize("fp-contract=off"))) inline Index select_survivors_avx512(
     const float* cx, const float* cy, const float* cz, const Index* cj, Index nc, float x, float y, float z, float lim,
-    Index self, float* r2, Index* keep) {
+    Index self, Index* j_out, float* r2_out, float* dx_out, float* dy_out, float* dz_out) {
   static_assert(sizeof(Index) == 4, "the index compress works on 32-bit indices");
   const __m512 X = _mm512_set1_ps(x), Y = _mm512_set1_ps(y), Z = _mm512_set1_ps(z), L = _mm512_set1_ps(lim);
   const __m512i self_v = _mm512_set1_epi32(self);
-  const __m512i step = _mm512_set1_epi32(16);
-  __m512i k_v = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   Index nk = 0;
   for (Index k = 0; k < nc; k += 16) {
     const Index left = nc - k;
@@ -70,12 +69,14 @@ __attribute__((target("avx512f"), optimize("fp-contract=off"))) inline Index sel
     __m512 s = _mm512_mul_ps(dx, dx);
     s = _mm512_add_ps(s, _mm512_mul_ps(dy, dy));
     s = _mm512_add_ps(s, _mm512_mul_ps(dz, dz));
-    _mm512_storeu_ps(r2 + k, s);
     const __m512i j = _mm512_maskz_loadu_epi32(valid, cj + k);
     const __mmask16 in = _mm512_mask_cmp_ps_mask(valid, s, L, _CMP_LT_OQ) & _mm512_cmpneq_epi32_mask(j, self_v);
-    _mm512_storeu_si512(keep + nk, _mm512_maskz_compress_epi32(in, k_v));
+    _mm512_storeu_si512(j_out + nk, _mm512_maskz_compress_epi32(in, j));
+    _mm512_storeu_ps(r2_out + nk, _mm512_maskz_compress_ps(in, s));
+    _mm512_storeu_ps(dx_out + nk, _mm512_maskz_compress_ps(in, dx));
+    _mm512_storeu_ps(dy_out + nk, _mm512_maskz_compress_ps(in, dy));
+    _mm512_storeu_ps(dz_out + nk, _mm512_maskz_compress_ps(in, dz));
     nk += static_cast<Index>(__builtin_popcount(static_cast<unsigned>(in)));
-    k_v = _mm512_add_epi32(k_v, step);
   }
   return nk;
 }
