@@ -65,6 +65,18 @@ Vec<Dim, Scalar> min_image(const Domain<Dim, Scalar>& dom, const Vec<Dim, Scalar
   return d;
 }
 
+/// The positions x in the cell order of `grid` (as the solver's Morton reorder puts them);
+/// `grid` is left built on the returned positions.
+template <int Dim, class Scalar>
+VecList<Dim, Scalar> in_cell_order(CellGrid<Dim, Scalar>& grid, const VecList<Dim, Scalar>& x) {
+  grid.build(x);
+  VecList<Dim, Scalar> sorted;
+  sorted.reserve(x.size());
+  for (Index i : grid.order()) sorted.push_back(x[static_cast<std::size_t>(i)]);
+  grid.build(sorted);
+  return sorted;
+}
+
 /// Brute-force rows: j ascending with |x_i - x_j|^2 < support^2 (the library's criterion).
 /// The distance is symmetric to the bit (negation is exact), so same-set pairs are tested once.
 template <int Dim, class Scalar>

@@ -33,10 +33,7 @@ template <class Kernel>
 void check_set(const Kernel& k, const std::vector<V>& src_in, const std::vector<V>& tgt, bool same, const char* what) {
   const Domain<3, float> dom(V(-1, -1, -1), V(2, 2, 2));
   CellGrid<3, float> grid(dom, dom.min, dom.max, k.support());
-  grid.build(src_in);
-  std::vector<V> src;
-  for (Index i : grid.order()) src.push_back(src_in[static_cast<std::size_t>(i)]);
-  grid.build(src);
+  const std::vector<V> src = in_cell_order(grid, src_in);
   const std::vector<V>& targets = same ? src : tgt;
   PairTable<3, float> fast, portable;
   PairBuilder<3, float> b_fast, b_portable;

@@ -106,9 +106,7 @@ void check_pair_builder() {
       compare<Dim, Scalar>(t.list, brute_force(dom, x, x, true, k.support()), true, what + " unsorted");
       same_values(t, reference(grid, x, x, true), what + " unsorted");
       // Sources in cell order: rows come out ascending without the sort.
-      VecList<Dim, Scalar> xs;
-      for (Index i : grid.order()) xs.push_back(x[static_cast<std::size_t>(i)]);
-      grid.build(xs);
+      const VecList<Dim, Scalar> xs = in_cell_order(grid, x);
       builder.build(grid, k, std::span<const Vec<Dim, Scalar>>(xs), std::span<const Vec<Dim, Scalar>>(xs), true, true, t);
       compare<Dim, Scalar>(t.list, brute_force(dom, xs, xs, true, k.support()), true, what + " cell order");
       same_values(t, reference(grid, xs, xs, true), what + " cell order");
@@ -117,10 +115,7 @@ void check_pair_builder() {
       for (auto& p : xb)
         for (int a = 0; a < Dim; ++a) p[a] = Scalar(u(rng));
       CellGrid<Dim, Scalar> wgrid(dom, dom.min, dom.max, k.support());
-      wgrid.build(xb);
-      VecList<Dim, Scalar> xbs;
-      for (Index i : wgrid.order()) xbs.push_back(xb[static_cast<std::size_t>(i)]);
-      wgrid.build(xbs);
+      const VecList<Dim, Scalar> xbs = in_cell_order(wgrid, xb);
       builder.build(wgrid, k, std::span<const Vec<Dim, Scalar>>(xbs), std::span<const Vec<Dim, Scalar>>(x), false, true, t);
       compare<Dim, Scalar>(t.list, brute_force(dom, xbs, x, false, k.support()), false, what + " other set");
       same_values(t, reference(wgrid, xbs, x, false), what + " other set");
@@ -130,10 +125,7 @@ void check_pair_builder() {
       if (n < int(PairBuilder<Dim, Scalar>::block)) continue;
       VecList<Dim, Scalar> xd;
       for (const auto& p : xs) xd.push_back(Scalar(0.8) * p);
-      grid.build(xd);
-      VecList<Dim, Scalar> xds;
-      for (Index i : grid.order()) xds.push_back(xd[static_cast<std::size_t>(i)]);
-      grid.build(xds);
+      const VecList<Dim, Scalar> xds = in_cell_order(grid, xd);
       builder.build(grid, k, std::span<const Vec<Dim, Scalar>>(xds), std::span<const Vec<Dim, Scalar>>(xds), true, true, t);
       CHECK_MSG(builder.overflowed() > 0 && builder.overflowed() < std::size_t(t.nnz()),
                 what << ": denser set: " << builder.overflowed() << " of " << t.nnz() << " pairs overflowed");

@@ -221,7 +221,7 @@ class PairBuilder {
     [[maybe_unused]] const bool use_avx512 = simd && detail::cpu_has_avx512();
 
     // Blocks differ in cost (dense and sparse regions): hand them out dynamically. Each block
-    // writes only its own buffer, so the table does not depend on the schedule.
+    // writes only its own region and buffer, so the table does not depend on the schedule.
     parallel_for_dynamic(nblocks, [&](Index bk) {
       Buffer& buf = blocks_[static_cast<std::size_t>(bk)];
       buf.size = 0;
@@ -303,10 +303,9 @@ class PairBuilder {
             out_g = buf.g.data() + at;
             buf.size += static_cast<std::size_t>(nk);
           }
-          // The kernel in a loop of its own (vectorisable: no indirection), then the offsets
-          // scaled by dW/dr / r.
-          // Over whole vectors of 16 (the padding lanes hold r^2 = 0 or earlier survivors, and
-          // their results are not used): no scalar remainder loop.
+          // The kernel in a loop of its own (vectorisable: no indirection), over whole vectors
+          // of 16 (padding lanes get r^2 = 0; their results are not used), so no scalar
+          // remainder loop; then the offsets scaled by dW/dr / r.
           Scalar* f = buf.f.data();
           Scalar* ws = buf.ws.data();
           const Index padded = (nk + 15) & ~Index(15);
@@ -347,9 +346,9 @@ class PairBuilder {
     }
     // Next build's regions: this build's pairs of each block, an eighth more and 64.
     for (std::size_t bk = 0; bk < nb; ++bk) {
-      const std::size_t rows = blocks_[bk].in_place + blocks_[bk].size;
-      pairs += rows;
-      room_[bk] = rows + rows / 8 + 64;
+      const std::size_t block_pairs = blocks_[bk].in_place + blocks_[bk].size;
+      pairs += block_pairs;
+      room_[bk] = block_pairs + block_pairs / 8 + 64;
     }
     t.list.offsets[static_cast<std::size_t>(n)] = static_cast<Index>(extent);
     t.list.pairs = static_cast<Index>(pairs);

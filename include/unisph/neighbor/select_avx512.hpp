@@ -1,9 +1,9 @@
 #pragma once
 /// AVX-512 candidate selection for the pair builder (3D, float, no periodic axis): the squared
 /// distances of 16 candidates per instruction and a compress of the survivors (index, r^2,
-/// offset), without a branch per candidate. Compiled for AVX-512 whatever the build's -march and used only when
-/// the CPU has it (checked once at run time); PairBuilder falls back to its portable loops
-/// otherwise. The arithmetic is that of the portable loop (d = x_i - x_j, r^2 = (dx^2 + dy^2)
+/// offset), without a branch per candidate. Compiled for AVX-512 whatever the build's -march
+/// and used only when the CPU has it (checked once at run time); PairBuilder falls back to its
+/// portable loops otherwise. The arithmetic is that of the portable loop (d = x_i - x_j, r^2 = (dx^2 + dy^2)
 /// + dz^2, no fused multiply-add), so both paths accept exactly the same pairs.
 #include <cstdint>
 
