@@ -1,5 +1,6 @@
 // Physics checks of the incompressible solver (IISPH, DFSPH, IISPH-RIC) on small 2D scenes.
 // Each TEST_CASE runs as its own CTest test (tests/solver/CMakeLists.txt).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -140,6 +141,48 @@ TEST_CASE("outside_depth_reported") {
     deepest = std::max(deepest, st.outside_depth);
   }
   CHECK(s.summary().max_outside_depth == deepest);
+}
+
+// A lone particle (no fluid neighbour) thrown at a wall at 5 m/s: pressure-only walls can stop
+// it or push it out of the wall, but not throw it back faster than it came. The start is
+// swept over one step's travel, so that one run meets the wall with its first sample at the
+// very edge of the support (a tiny PPE diagonal, hence a large pressure for a small
+// correction): its pressure, carried unscaled into the next step's warm start where the
+// diagonal is 200x larger, was measured to throw a spray particle back at 2.7x its speed in the
+// 3D dam break (jacobi.hpp, warm_start_scale).
+TEST_CASE("lone_particle_wall_rebound") {
+  const double dx = 0.02, v0 = 5.0;
+  for (Method m : {Method::dfsph, Method::iisph}) {
+    double worst = 0, worst_start = 0;
+    for (int k = 0; k < 16; ++k) {
+      Domain<2, double> dom{V2(0, 0), V2(1, 1), {false, false}};
+      auto s = Scene<2, double>::for_kernel<CubicSpline<2, double>>(dom, dx, 0, 1000.0);
+      // Above the support of the floor's first layer (y = -dx/2) by 0 to 1 step's travel.
+      const double y0 = -0.5 * dx + 2 * dx + 0.4 * dx * (1 + k / 16.0);
+      s.add_fluid(std::vector<V2>{V2(0.8, y0)}, V2(0, -v0));
+      // A block at rest far from it, as the rest of a dam break: the solve's error is an
+      // average, so the lone particle's own residual does not keep it iterating.
+      s.add_fluid(sample_box<2, double>(V2(0.1, 0.4), V2(0.5, 0.8), dx));
+      s.add_boundary(sample_tank<2, double>(V2(0, 0), V2(1, 1), dx, 2, true));
+      SolverConfig c = base_config(m);
+      c.gravity = {0, 0, 0};
+      c.warm_start = 0.8;  // the peer cases' value: the larger, the larger the kick
+      c.dt_fixed = 0.4 * dx / v0;
+      Solver2 solver(std::move(s), c);
+      double up = 0;
+      for (int n = 0; n < 40; ++n) {
+        solver.step();
+        const auto id = solver.fluid().id();
+        const auto i = static_cast<std::size_t>(std::find(id.begin(), id.end(), 0) - id.begin());  // reordered
+        up = std::max(up, solver.fluid().v()[i][1]);
+        if (solver.fluid().x()[i][1] > 0.2) break;  // on its way back up, away from every wall
+      }
+      if (up > worst) worst = up, worst_start = y0;
+    }
+    std::printf("%s: fastest rebound %.3f m/s = %.2f x the approach (start y = %.4f m)\n", to_string(m), worst,
+                worst / v0, worst_start);
+    CHECK_MSG(worst <= v0, to_string(m) << ": rebound at " << worst / v0 << " x the approach speed");
+  }
 }
 
 TEST_CASE("blended_alpha_one_is_iisph") {

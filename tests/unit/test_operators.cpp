@@ -1,7 +1,7 @@
 // The SPH operators of method.md §2 on small lattices built with Scene::for_kernel, sample_box
 // and sample_tank: density (interior and next to walls), the pressure acceleration (momentum
 // conservation, brute force), the PPE diagonal a_ii against the diagonal of A probed with unit
-// vectors, and the continuity equation's density rate.
+// vectors, and the continuity equation's density rate; the Jacobi warm start's scaling.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -15,6 +15,7 @@
 #include "unisph/kernel/wendland_c2.hpp"
 #include "unisph/neighbor/cell_grid.hpp"
 #include "unisph/neighbor/neighbor_search.hpp"
+#include "unisph/solver/jacobi.hpp"
 #include "unisph/solver/scene.hpp"
 #include "unisph/sph/density.hpp"
 #include "unisph/sph/pressure.hpp"
@@ -403,4 +404,19 @@ TEST_CASE("density rate of translation and compression") {
   check_density_rate<2, float, CubicSpline<2, float>>(1.0);
   check_density_rate_walls<2, double>();
   check_density_rate_walls<3, double>();
+}
+
+// The warm start's factor (solver/jacobi.hpp): 1 while the PPE diagonal at most doubled since
+// the previous solve, 2 d'/d beyond, so |d| x factor never exceeds 2 |d'|; 0 without a
+// previous diagonal or a current one.
+TEST_CASE("warm start scale follows the diagonal") {
+  CHECK(warm_start_scale(-1.0, -1.0) == 1.0);
+  CHECK(warm_start_scale(-1.0, -2.0) == 1.0);
+  CHECK(warm_start_scale(-2.0, -1.0) == 1.0);  // a smaller diagonal: the same pressure does less
+  CHECK_NEAR(warm_start_scale(-1.0, -4.0), 0.5, 1e-15);
+  CHECK_NEAR(warm_start_scale(-7.5e-8f, -1.6e-5f), 2 * 7.5e-8 / 1.6e-5, 1e-9);  // the 3D dam break's case
+  CHECK(warm_start_scale(0.0, -1.0) == 0.0);
+  CHECK(warm_start_scale(-1.0, 0.0) == 0.0);
+  CHECK(warm_start_scale(-1.0, std::nan("")) == 0.0);
+  for (double d = -1e-3; d > -1e3; d *= 1.7) CHECK(std::abs(d) * warm_start_scale(-0.25, d) <= 0.5 * (1 + 1e-15));
 }

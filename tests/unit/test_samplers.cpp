@@ -266,3 +266,19 @@ TEST_CASE("akinci volumes of a lattice equal the lattice volume") {
   check_akinci<2, float, CubicSpline<2, float>>(1.0);
   check_akinci<3, float, WendlandC2<3, float>>(1.5);
 }
+
+// Scene::add_fluid with a constant velocity gives every particle that velocity, and with a
+// field gives v(x). (A vector once bound to the field overload, which Eigen evaluated as an
+// indexed view: the velocity became zero.)
+TEST_CASE("add_fluid: constant velocity and velocity field") {
+  using V = Vec<2, double>;
+  Domain<2, double> dom{V(0, 0), V(1, 1), {false, false}};
+  auto scene = Scene<2, double>::for_kernel<CubicSpline<2, double>>(dom, 0.1, 0, 1000.0);
+  const std::vector<V> pts{V(0.25, 0.5), V(0.75, 0.5)};
+  scene.add_fluid(pts, V(0, -5));
+  scene.add_fluid(pts, [](const V& x) { return V(x[0], 2 * x[1]); });
+  const auto v = scene.fluid.v();
+  CHECK(v.size() == 4);
+  CHECK(v[0] == V(0, -5) && v[1] == V(0, -5));
+  CHECK(v[2] == V(0.25, 1.0) && v[3] == V(0.75, 1.0));
+}

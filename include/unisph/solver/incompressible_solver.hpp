@@ -110,6 +110,8 @@ class IncompressibleSolver {
   Kernel kernel_;
   FieldHandle<Scalar> rho_, p_;
   std::vector<FieldHandle<Scalar>> p_solve_;
+  /// Per solve: the PPE diagonal (dt = 1) at its last call, which scales its warm start.
+  std::vector<FieldHandle<Scalar>> diag_solve_;
   CellGrid<Dim, Scalar> fluid_grid_, wall_grid_;
   PairTable<Dim, Scalar> ff_, fb_;
   PairBuilder<Dim, Scalar> ff_builder_, fb_builder_;
@@ -158,8 +160,10 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
   auto& f = scene_.fluid;
   rho_ = f.add_scalar("density", "kg/m^3", role_output);
   p_ = f.add_scalar("pressure", "Pa", role_output);
-  for (const auto& s : cfg_.solves)
+  for (const auto& s : cfg_.solves) {
     p_solve_.push_back(f.add_scalar(std::string("pressure_") + source_name(s), "Pa", role_reorder | role_checkpoint));
+    diag_solve_.push_back(f.add_scalar(std::string("diagonal_") + source_name(s), "1/m^2", role_reorder | role_checkpoint));
+  }
   const auto n = static_cast<std::size_t>(f.size());
   a_.resize(n);
   a_p_.resize(n);

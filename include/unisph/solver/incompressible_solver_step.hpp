@@ -89,6 +89,7 @@ SolveStats IncompressibleSolver<Dim, Scalar, Kernel>::pressure_solve(std::size_t
   sys.residual = residual_;
   sys.a_p = a_p_;
   sys.grad_sum = grad_sum_;
+  sys.diag_prev = f[diag_solve_[k]];
   sys.m_a = m_a_;
   sys.q = q_;
   const Source& src = cfg_.solves[k];

@@ -57,12 +57,26 @@ struct JacobiSystem {
   /// the positions and densities only, so solves at the same positions share them.
   std::span<const Scalar> diag0;
   std::span<const Vec<Dim, Scalar>> grad_sum;
+  /// diag0 of each particle at this solve's previous call, for the warm start, and overwritten
+  /// with the current diag0 (empty: the warm start is not scaled).
+  std::span<Scalar> diag_prev;
   // scratch
   std::span<Scalar> source, a_ii, p_rho2, residual;
   std::span<Vec<Dim, Scalar>> a_p;
   std::span<Vec<Dim, Scalar>> m_a;       ///< scratch: m_i a_i^p
   std::span<Scalar> q;                   ///< scratch: m_i p_i / rho_i^2
 };
+
+/// The factor on the warm start of a particle whose PPE diagonal went from d_prev to d
+/// (both < 0): 1 unless |d| more than doubled, then 2 d_prev / d, so that the diagonal part of
+/// the warm start's density correction, d p^0, is at most twice that of the previous solution.
+/// 0 where d_prev is 0 (no previous solve) or d is 0 (no neighbours: its pressure is 0 anyway).
+template <class Scalar>
+inline Scalar warm_start_scale(Scalar d_prev, Scalar d) {
+  if (!(d < Scalar(0)) || !(d_prev < Scalar(0))) return Scalar(0);
+  const Scalar twice = Scalar(2) * d_prev;  // <= 0
+  return twice <= d ? Scalar(1) : twice / d;
+}
 
 struct JacobiControl {
   double omega = 0.5, tolerance = 1e-3;
@@ -72,7 +86,15 @@ struct JacobiControl {
 };
 
 /// Solves A p = s with relaxed Jacobi, p_i <- max(0, p_i + omega (s_i - (A p)_i) / a_ii).
-/// `p` holds the previous solution on entry (warm start) and the new one on exit; sys.a_p
+/// `p` holds the previous solution on entry (warm start) and the new one on exit. The warm
+/// start is p_i^0 = warm_start p_i min(1, 2 d_i'/d_i), d' and d the diagonal at the previous
+/// and the current call (warm_start_scale): a row whose diagonal more than doubled is another
+/// equation, and its old pressure another answer. Measured in the 3D dam break (59k): a spray
+/// particle with no fluid neighbour reaches a wall, its first wall sample at the edge of the
+/// support, and gets p = 2.0e6 Pa from a diagonal of -7.5e-8; one step later the diagonal is
+/// -1.6e-5 and the unscaled warm start 1.6e6 Pa, 12x the pressure that stops it. Such kicks
+/// threw particles back faster than they came, and the fastest then set the CFL step for the
+/// rest of the run (test: solver.lone_particle_wall_rebound). sys.a_p
 /// holds a^p(p) on exit. The error after iteration k is eta = avg_i e_i / rho0 with the residual
 /// r_i = (A p^k)_i - s_i, i.e. the predicted density deviation (density-type sources) or dt times
 /// the divergence (divergence source): e_i = max(0, r_i) where p_i = 0 (free-surface deficits
@@ -103,9 +125,15 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
     return -sys.a_ii[i];
   });
   const Scalar aii_min = Scalar(1e-6) * aii_max;
+  const bool scaled = !sys.diag_prev.empty();
   parallel_for(n, [&](Index i) {
     const bool active = -sys.a_ii[i] > aii_min;
-    p[i] = active ? (ctl.clamp ? std::max(Scalar(0), warm * p[i]) : warm * p[i]) : Scalar(0);
+    Scalar w = warm;
+    if (scaled) {
+      w *= warm_start_scale(sys.diag_prev[i], sys.diag0[i]);
+      sys.diag_prev[i] = sys.diag0[i];
+    }
+    p[i] = active ? (ctl.clamp ? std::max(Scalar(0), w * p[i]) : w * p[i]) : Scalar(0);
     if (!active) sys.a_ii[i] = 0;  // marks the particle as inactive below
   });
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "unisph/boundary/volumes.hpp"
@@ -50,8 +51,10 @@ struct Scene {
     return s;
   }
 
-  /// Fluid particles of mass rho0 dx^d at the given points, with velocity v(point).
+  /// Fluid particles of mass rho0 dx^d at the given points, with velocity v(point). (Not for a
+  /// vector: Eigen reads v(point) as an indexed view, and a constant velocity became zero.)
   template <class VelocityField>
+    requires(!std::is_convertible_v<VelocityField, VecT>)
   void add_fluid(std::span<const VecT> points, VelocityField&& v) {
     const Scalar m = rho0 * volume;
     for (const auto& p : points) {
