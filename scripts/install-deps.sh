@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
 # Installs the Debian packages unisph needs: the build set, plus the test set with
-# --with-tests. Idempotent; prints nothing when every package is already installed.
+# --with-tests and clang with LLVM's OpenMP runtime (the tsan-clang preset) with --with-tsan.
+# Idempotent; prints nothing when every package is already installed.
 set -euo pipefail
 
-usage() { echo "usage: $0 [--with-tests]" >&2; }
+usage() { echo "usage: $0 [--with-tests] [--with-tsan]" >&2; }
 
 with_tests=0
+with_tsan=0
 for arg in "$@"; do
   case "$arg" in
     --with-tests) with_tests=1 ;;
+    --with-tsan) with_tsan=1 ;;
     -h|--help) usage; exit 0 ;;
     *) usage; exit 2 ;;
   esac
@@ -18,6 +21,10 @@ packages=(cmake ninja-build gcc g++ make pkg-config libeigen3-dev libhdf5-dev li
 if [[ $with_tests -eq 1 ]]; then
   # ParaView's Python (pvpython) checks the written frames; matplotlib/numpy draw the charts.
   packages+=(python3-paraview python3-matplotlib python3-numpy)
+fi
+if [[ $with_tsan -eq 1 ]]; then
+  # ThreadSanitizer needs an OpenMP runtime it can see through: libomp and its tool, archer.
+  packages+=(clang-14 libomp-14-dev)
 fi
 
 missing=()

@@ -31,7 +31,7 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 
 template <class Kernel>
 void check_set(const Kernel& k, const std::vector<V>& src_in, const std::vector<V>& tgt, bool same, const char* what) {
-  const Domain<3, float> dom(V(-1, -1, -1), V(2, 2, 2));
+  const Domain<3, float> dom{V(-1, -1, -1), V(2, 2, 2)};
   CellGrid<3, float> grid(dom, dom.min, dom.max, k.support());
   const std::vector<V> src = in_cell_order(grid, src_in);
   const std::vector<V>& targets = same ? src : tgt;

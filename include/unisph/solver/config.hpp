@@ -44,7 +44,7 @@ struct SolverConfig {
   int max_iterations = 100;
   int min_iterations = 2;
   int divergence_min_iterations = 0;  ///< divergence solves; 0: min_iterations (the peer, SPlisHSPlasH, uses 1)
-  double warm_start = 0.5;             ///< p^0 = warm_start * previous solution
+  double warm_start = 0.5;             ///< p^0 = warm_start * previous solution (less where the diagonal grew: warm_start_scale)
   bool clamp_pressure = true;          ///< p >= 0 (method.md §2); false for scenes without a free surface
   double boundary_gamma = 2.0;         ///< gamma of the boundary pressure term (method.md §2): 2 = p_b = p_i
   bool wall_hydrostatic = true;        ///< extrapolate the mirrored wall pressure hydrostatically
