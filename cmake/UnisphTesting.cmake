@@ -35,6 +35,21 @@ if(NOT UNISPH_PVPYTHON)
   set(UNISPH_PVPYTHON "")
 endif()
 
+# ThreadSanitizer builds with LLVM's OpenMP runtime: its TSan tool, archer (beside libomp),
+# tells TSan about OpenMP's barriers and tasks, so every test loads it (OMP_TOOL_LIBRARIES).
+# Without it (GCC's libgomp) work on pooled threads is reported as a race.
+set(UNISPH_OMP_TOOL_ENV "")
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=thread" AND OpenMP_omp_LIBRARY)
+  get_filename_component(_unisph_omp_dir "${OpenMP_omp_LIBRARY}" DIRECTORY)
+  find_library(UNISPH_ARCHER_LIBRARY NAMES archer HINTS "${_unisph_omp_dir}" NO_DEFAULT_PATH)
+  if(UNISPH_ARCHER_LIBRARY)
+    set(UNISPH_OMP_TOOL_ENV "OMP_TOOL_LIBRARIES=${UNISPH_ARCHER_LIBRARY}")
+    message(STATUS "unisph: ThreadSanitizer with archer (${UNISPH_ARCHER_LIBRARY})")
+  else()
+    message(WARNING "unisph: ThreadSanitizer with ${OpenMP_omp_LIBRARY} but no archer beside it: OpenMP loops will report false races")
+  endif()
+endif()
+
 # unisph_configure_test_target(<target>): what every test executable gets.
 function(unisph_configure_test_target target)
   # hdf5::hdf5 too: tests read written files back with the HDF5 C API (the library keeps it
@@ -90,6 +105,9 @@ function(unisph_add_test)
   add_test(NAME ${arg_NAME} COMMAND ${command} ${arg_ARGS}
            WORKING_DIRECTORY "${arg_WORKING_DIRECTORY}")
   set_tests_properties(${arg_NAME} PROPERTIES LABELS "${arg_LABELS}" TIMEOUT ${arg_TIMEOUT})
+  if(UNISPH_OMP_TOOL_ENV)
+    list(APPEND arg_ENVIRONMENT "${UNISPH_OMP_TOOL_ENV}")
+  endif()
   if(arg_ENVIRONMENT)
     set_tests_properties(${arg_NAME} PROPERTIES ENVIRONMENT "${arg_ENVIRONMENT}")
   endif()

@@ -24,7 +24,8 @@ if [[ $with_tests -eq 1 ]]; then
 fi
 if [[ $with_tsan -eq 1 ]]; then
   # ThreadSanitizer needs an OpenMP runtime it can see through: libomp and its tool, archer.
-  packages+=(clang-14 libomp-14-dev)
+  # (libclang-rt-14-dev holds the TSan runtime; clang only recommends it.)
+  packages+=(clang-14 libclang-rt-14-dev libomp-14-dev)
 fi
 
 missing=()

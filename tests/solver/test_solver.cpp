@@ -147,9 +147,9 @@ TEST_CASE("outside_depth_reported") {
 // it or push it out of the wall, but not throw it back faster than it came. The start is
 // swept over one step's travel, so that one run meets the wall with its first sample at the
 // very edge of the support (a tiny PPE diagonal, hence a large pressure for a small
-// correction): its pressure, carried unscaled into the next step's warm start where the
-// diagonal is 200x larger, was measured to throw a spray particle back at 2.7x its speed in the
-// 3D dam break (jacobi.hpp, warm_start_scale).
+// correction). Carried unscaled into the next step's warm start, where the diagonal is 200x
+// larger, that pressure throws the particle back (jacobi.hpp, warm_start_scale). Only DFSPH's
+// divergence solve meets this: IISPH's density solve sees expansion there and clamps.
 TEST_CASE("lone_particle_wall_rebound") {
   const double dx = 0.02, v0 = 5.0;
   for (Method m : {Method::dfsph, Method::iisph}) {
@@ -182,6 +182,30 @@ TEST_CASE("lone_particle_wall_rebound") {
     std::printf("%s: fastest rebound %.3f m/s = %.2f x the approach (start y = %.4f m)\n", to_string(m), worst,
                 worst / v0, worst_start);
     CHECK_MSG(worst <= v0, to_string(m) << ": rebound at " << worst / v0 << " x the approach speed");
+  }
+}
+
+// The warm start survives its scaling where nothing changes: a column under gravity keeps
+// most of its pressure from step to step, so its solves need fewer iterations than from p = 0.
+// Measured 0.58x (454 against 790). A scale stuck at 0 (e.g. a previous diagonal never stored)
+// makes the two runs identical, 1.0x.
+TEST_CASE("warm_start_carries_pressure") {
+  for (Method m : {Method::iisph, Method::dfsph}) {
+    auto iterations = [&](double warm) {
+      SolverConfig c = base_config(m);
+      c.warm_start = warm;
+      Solver2 s(column_scene(1.0, 0.5, 0.05), c);
+      long long sum = 0;
+      for (int k = 0; k < 60; ++k) {
+        const StepStats& st = s.step();
+        if (k >= 20) sum += st.solves[0].iterations;  // the density-type solve, after start-up
+      }
+      return sum;
+    };
+    const long long cold = iterations(0.0), warm = iterations(0.5);
+    std::printf("%s: density solve iterations over steps 21-60: %lld from p = 0, %lld warm-started\n", to_string(m), cold,
+                warm);
+    CHECK_MSG(warm <= 0.75 * double(cold), to_string(m) << ": warm start saved too little (" << warm << " vs " << cold << ")");
   }
 }
 

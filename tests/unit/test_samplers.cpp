@@ -268,8 +268,8 @@ TEST_CASE("akinci volumes of a lattice equal the lattice volume") {
 }
 
 // Scene::add_fluid with a constant velocity gives every particle that velocity, and with a
-// field gives v(x). (A vector once bound to the field overload, which Eigen evaluated as an
-// indexed view: the velocity became zero.)
+// field gives v(x). A vector must not bind to the field overload, where Eigen would evaluate
+// v(x) as an indexed view (zero here).
 TEST_CASE("add_fluid: constant velocity and velocity field") {
   using V = Vec<2, double>;
   Domain<2, double> dom{V(0, 0), V(1, 1), {false, false}};

@@ -87,14 +87,14 @@ struct JacobiControl {
 
 /// Solves A p = s with relaxed Jacobi, p_i <- max(0, p_i + omega (s_i - (A p)_i) / a_ii).
 /// `p` holds the previous solution on entry (warm start) and the new one on exit. The warm
-/// start is p_i^0 = warm_start p_i min(1, 2 d_i'/d_i), d' and d the diagonal at the previous
-/// and the current call (warm_start_scale): a row whose diagonal more than doubled is another
-/// equation, and its old pressure another answer. Measured in the 3D dam break (59k): a spray
-/// particle with no fluid neighbour reaches a wall, its first wall sample at the edge of the
-/// support, and gets p = 2.0e6 Pa from a diagonal of -7.5e-8; one step later the diagonal is
-/// -1.6e-5 and the unscaled warm start 1.6e6 Pa, 12x the pressure that stops it. Such kicks
-/// threw particles back faster than they came, and the fastest then set the CFL step for the
-/// rest of the run (test: solver.lone_particle_wall_rebound). sys.a_p
+/// start is p_i^0 = warm_start p_i min(1, 2 d_i'/d_i), d' and d the diagonal (sys.diag0,
+/// without dt^2) at the previous and the current call (warm_start_scale): a row whose diagonal
+/// more than doubled is another equation, and its old pressure another answer. Example from the
+/// 3D dam break (59k): a spray particle with no fluid neighbour reaches a wall, its first wall
+/// sample at the edge of the support, and gets p = 2.0e6 Pa from a diagonal of -7.5e-8; one
+/// step later its diagonal is -1.6e-5, and an unscaled warm start, 1.6e6 Pa, would be 12x the
+/// pressure that stops it: the particle is thrown back faster than it came and then sets the
+/// CFL step (test: solver.lone_particle_wall_rebound). sys.a_p
 /// holds a^p(p) on exit. The error after iteration k is eta = avg_i e_i / rho0 with the residual
 /// r_i = (A p^k)_i - s_i, i.e. the predicted density deviation (density-type sources) or dt times
 /// the divergence (divergence source): e_i = max(0, r_i) where p_i = 0 (free-surface deficits

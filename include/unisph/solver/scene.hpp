@@ -51,8 +51,8 @@ struct Scene {
     return s;
   }
 
-  /// Fluid particles of mass rho0 dx^d at the given points, with velocity v(point). (Not for a
-  /// vector: Eigen reads v(point) as an indexed view, and a constant velocity became zero.)
+  /// Fluid particles of mass rho0 dx^d at the given points, with velocity v(point). Constrained:
+  /// a vector must take the overload below, because Eigen reads v(point) as an indexed view.
   template <class VelocityField>
     requires(!std::is_convertible_v<VelocityField, VecT>)
   void add_fluid(std::span<const VecT> points, VelocityField&& v) {
