@@ -110,8 +110,6 @@ class IncompressibleSolver {
   Kernel kernel_;
   FieldHandle<Scalar> rho_, p_;
   std::vector<FieldHandle<Scalar>> p_solve_;
-  /// Per solve: the PPE diagonal (dt = 1) at its last call, which scales its warm start.
-  std::vector<FieldHandle<Scalar>> diag_solve_;
   CellGrid<Dim, Scalar> fluid_grid_, wall_grid_;
   PairTable<Dim, Scalar> ff_, fb_;
   PairBuilder<Dim, Scalar> ff_builder_, fb_builder_;
@@ -122,8 +120,10 @@ class IncompressibleSolver {
   std::int64_t searches_ = 0;
   // Scratch, sized to the fluid count.
   std::vector<VecT> a_, a_p_, wall_grad_, normals_, grad_sum_, m_a_;
-  std::vector<Scalar> drho_, source_, a_ii_, diag0_, p_rho2_, residual_, q_;
-  bool diagonal_valid_ = false;  ///< diag0_ and grad_sum_ belong to the current neighbour search
+  std::vector<Scalar> drho_, source_, a_ii_, diag0_, diag_prev_, p_rho2_, residual_, q_;
+  /// diag0_ and grad_sum_ belong to the current neighbour search; diag_prev_ holds diag0_ of the
+  /// previous one, which every solve's previous call ran at (the warm start's scale).
+  bool diagonal_valid_ = false;
   std::vector<Scalar> psi_;  // Psi_b = rho0 V_b of the boundary samples
   double t_ = 0;
   StepStats last_;
@@ -160,10 +160,8 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
   auto& f = scene_.fluid;
   rho_ = f.add_scalar("density", "kg/m^3", role_output);
   p_ = f.add_scalar("pressure", "Pa", role_output);
-  for (const auto& s : cfg_.solves) {
+  for (const auto& s : cfg_.solves)
     p_solve_.push_back(f.add_scalar(std::string("pressure_") + source_name(s), "Pa", role_reorder | role_checkpoint));
-    diag_solve_.push_back(f.add_scalar(std::string("diagonal_") + source_name(s), "1/m^2", role_reorder | role_checkpoint));
-  }
   const auto n = static_cast<std::size_t>(f.size());
   a_.resize(n);
   a_p_.resize(n);
@@ -172,6 +170,7 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
   source_.resize(n);
   a_ii_.resize(n);
   diag0_.resize(n);
+  diag_prev_.resize(n);
   p_rho2_.resize(n);
   residual_.resize(n);
   q_.resize(n);
@@ -223,6 +222,7 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::rebuild() {
     // The per-particle results exposed to callers follow the particles.
     permute(a_, tmp_vec_);
     permute(a_ii_, tmp_scalar_);
+    permute(diag0_, tmp_scalar_);  // the next diagonal sweep keeps it as diag_prev_
     fluid_grid_.adopt_order(order_);
   } else {
     fluid_grid_.build(f.x(), f.id());

@@ -67,6 +67,7 @@ SolveStats IncompressibleSolver<Dim, Scalar, Kernel>::pressure_solve(std::size_t
     const Scalar gamma = static_cast<Scalar>(cfg_.boundary_gamma);
     parallel_for(f.size(), [&](Index i) {
       drho_[i] = density_rate_row<Dim, Scalar>(i, ff_, walls, m, v_now);
+      diag_prev_[i] = diag0_[i];
       diag0_[i] = ppe_diagonal_row(i, ff_, wall_grad_[i], m, rho, Scalar(1), gamma, &grad_sum_[i]);
     });
     diagonal_valid_ = true;
@@ -89,7 +90,7 @@ SolveStats IncompressibleSolver<Dim, Scalar, Kernel>::pressure_solve(std::size_t
   sys.residual = residual_;
   sys.a_p = a_p_;
   sys.grad_sum = grad_sum_;
-  sys.diag_prev = f[diag_solve_[k]];
+  sys.diag_prev = diag_prev_;
   sys.m_a = m_a_;
   sys.q = q_;
   const Source& src = cfg_.solves[k];
@@ -259,8 +260,8 @@ std::size_t IncompressibleSolver<Dim, Scalar, Kernel>::bytes() const {
                   wall_grid_.bytes();
   b += (a_.capacity() + a_p_.capacity() + wall_grad_.capacity() + normals_.capacity() + grad_sum_.capacity() +
         m_a_.capacity()) * sizeof(VecT);
-  b += (drho_.capacity() + source_.capacity() + a_ii_.capacity() + diag0_.capacity() + p_rho2_.capacity() + residual_.capacity() + q_.capacity() +
-        psi_.capacity()) * sizeof(Scalar);
+  b += (drho_.capacity() + source_.capacity() + a_ii_.capacity() + diag0_.capacity() + diag_prev_.capacity() +
+        p_rho2_.capacity() + residual_.capacity() + q_.capacity() + psi_.capacity()) * sizeof(Scalar);
   return b;
 }
 

@@ -57,9 +57,9 @@ struct JacobiSystem {
   /// the positions and densities only, so solves at the same positions share them.
   std::span<const Scalar> diag0;
   std::span<const Vec<Dim, Scalar>> grad_sum;
-  /// diag0 of each particle at this solve's previous call, for the warm start, and overwritten
-  /// with the current diag0 (empty: the warm start is not scaled).
-  std::span<Scalar> diag_prev;
+  /// diag0 of each particle at this solve's previous call, which scales the warm start (empty:
+  /// not scaled).
+  std::span<const Scalar> diag_prev;
   // scratch
   std::span<Scalar> source, a_ii, p_rho2, residual;
   std::span<Vec<Dim, Scalar>> a_p;
@@ -128,11 +128,7 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
   const bool scaled = !sys.diag_prev.empty();
   parallel_for(n, [&](Index i) {
     const bool active = -sys.a_ii[i] > aii_min;
-    Scalar w = warm;
-    if (scaled) {
-      w *= warm_start_scale(sys.diag_prev[i], sys.diag0[i]);
-      sys.diag_prev[i] = sys.diag0[i];
-    }
+    const Scalar w = scaled ? warm * warm_start_scale(sys.diag_prev[i], sys.diag0[i]) : warm;
     p[i] = active ? (ctl.clamp ? std::max(Scalar(0), w * p[i]) : w * p[i]) : Scalar(0);
     if (!active) sys.a_ii[i] = 0;  // marks the particle as inactive below
   });
