@@ -2,6 +2,8 @@
 /// Umbrella header: the whole templated core.
 #include "unisph/boundary/samplers.hpp"
 #include "unisph/boundary/volumes.hpp"
+#include "unisph/boundary/wall_terms.hpp"
+#include "unisph/boundary/walls.hpp"
 #include "unisph/core/domain.hpp"
 #include "unisph/core/particle_set.hpp"
 #include "unisph/core/types.hpp"

@@ -232,9 +232,11 @@ void check_momentum(double h_over_dx) {
   std::uniform_real_distribution<double> u(0, 1);
   std::vector<Scalar> p_rho2(static_cast<std::size_t>(b.n()));
   for (Index i = 0; i < b.n(); ++i) p_rho2[i] = Scalar(1e4 * u(rng)) / (b.rho[i] * b.rho[i]);
-  std::vector<V> a(p_rho2.size());
+  std::vector<V> a(p_rho2.size()), G(p_rho2.size());
+  std::vector<Scalar> q(p_rho2.size());
+  compute_fluid_gradient<Dim, Scalar>(b.ff, b.m(), G);
   for (Scalar gamma : {Scalar(1), Scalar(2)}) {  // gamma only scales the (absent) wall term
-    compute_pressure_acceleration<Dim, Scalar>(b.ff, b.wall_grad, b.m(), p_rho2, gamma, a);
+    compute_pressure_acceleration<Dim, Scalar>(b.ff, G, b.wall_grad, b.m(), p_rho2, gamma, q, a);
     Vec<Dim, double> total = Vec<Dim, double>::Zero();
     double scale = 0, worst = 0, amax = 0;
     for (Index i = 0; i < b.n(); ++i) {
@@ -272,14 +274,16 @@ void check_diagonal(double h_over_dx, int layers) {
     const Scalar dt = Scalar(1e-3);
     for (Scalar gamma : {Scalar(1), Scalar(2)}) {
       std::vector<Scalar> a_ii(static_cast<std::size_t>(n)), p_rho2(static_cast<std::size_t>(n)), ap(p_rho2.size());
-      std::vector<V> a(p_rho2.size());
+      std::vector<V> a(p_rho2.size()), G(p_rho2.size()), m_a(p_rho2.size());
+      std::vector<Scalar> q(p_rho2.size());
+      compute_fluid_gradient<Dim, Scalar>(b.ff, b.m(), G);
       compute_ppe_diagonal<Dim, Scalar>(b.ff, b.wall_grad, b.m(), b.rho, dt, gamma, a_ii);
       double worst = 0, off_diag = 0;
       for (Index k = 0; k < n; ++k) {
         std::fill(p_rho2.begin(), p_rho2.end(), Scalar(0));
         p_rho2[k] = Scalar(1) / (b.rho[k] * b.rho[k]);  // p = e_k
-        compute_pressure_acceleration<Dim, Scalar>(b.ff, b.wall_grad, b.m(), p_rho2, gamma, a);
-        compute_ppe_product<Dim, Scalar>(b.ff, b.wall_grad, b.m(), a, dt, ap);
+        compute_pressure_acceleration<Dim, Scalar>(b.ff, G, b.wall_grad, b.m(), p_rho2, gamma, q, a);
+        compute_ppe_product<Dim, Scalar>(b.ff, G, b.wall_grad, b.m(), a, dt, m_a, ap);
         CHECK_MSG(a_ii[k] < Scalar(0), "a_ii[" << k << "] = " << a_ii[k]);
         worst = std::max(worst, std::abs(double(ap[k]) - double(a_ii[k])) / std::abs(double(a_ii[k])));
         for (Index i = 0; i < n; ++i)

@@ -189,9 +189,12 @@ void check_operators(int n_side, double h_over_dx) {
     o.acc.resize(o.rho.size());
     compute_density<Dim, Scalar>(ff, wall, m, k.w(0), o.rho);
     compute_wall_gradient<Dim, Scalar>(wall, n, o.wall_grad);
-    compute_pressure_acceleration<Dim, Scalar>(ff, o.wall_grad, m, p_rho2, Scalar(1), o.acc);
+    std::vector<Vec<Dim, Scalar>> G(o.rho.size()), m_a(o.rho.size());
+    std::vector<Scalar> q(o.rho.size());
+    compute_fluid_gradient<Dim, Scalar>(ff, m, G);
+    compute_pressure_acceleration<Dim, Scalar>(ff, G, o.wall_grad, m, p_rho2, Scalar(1), q, o.acc);
     compute_ppe_diagonal<Dim, Scalar>(ff, o.wall_grad, m, o.rho, Scalar(1e-4), Scalar(1), o.a_ii);
-    compute_ppe_product<Dim, Scalar>(ff, o.wall_grad, m, o.acc, Scalar(1e-4), o.ap);
+    compute_ppe_product<Dim, Scalar>(ff, G, o.wall_grad, m, o.acc, Scalar(1e-4), m_a, o.ap);
     compute_density_rate<Dim, Scalar>(ff, wall, m, vel, o.drho);
     o.off = ff.list.offsets;
     o.idx = ff.list.indices;

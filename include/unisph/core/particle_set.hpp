@@ -16,10 +16,19 @@
 
 namespace unisph {
 
-/// What a field takes part in: frame output, the Morton reorder, checkpoints.
-enum FieldRole : unsigned { role_none = 0, role_output = 1, role_reorder = 2, role_checkpoint = 4 };
+/// What a field takes part in: frame output (always, or when a case names it in
+/// `output.fields`), the Morton reorder, checkpoints. A field with no role is scratch that is
+/// recomputed before it is read; it is still owned (sized) by the registry.
+enum FieldRole : unsigned {
+  role_none = 0,
+  role_output = 1,           ///< written to every frame
+  role_reorder = 2,          ///< follows the particles through reorder()
+  role_checkpoint = 4,       ///< part of the state a restart needs
+  role_optional_output = 8,  ///< written to frames when the case asks for it (output.fields)
+};
 
-enum class FieldKind { scalar, vector, id };
+/// Element type of a field: Scalar, Vec<Dim, Scalar>, std::int64_t (ids), std::int32_t (counts).
+enum class FieldKind { scalar, vector, id, count };
 
 /// Registry entry of one field.
 struct FieldInfo {
@@ -45,7 +54,7 @@ template <int Dim, class Scalar>
 class ParticleSet {
  public:
   using VecT = Vec<Dim, Scalar>;
-  using Column = std::variant<std::vector<Scalar>, std::vector<VecT>, std::vector<std::int64_t>>;
+  using Column = std::variant<std::vector<Scalar>, std::vector<VecT>, std::vector<std::int64_t>, std::vector<std::int32_t>>;
 
   ParticleSet() {
     x_ = add_vector("position", "m", role_output | role_reorder | role_checkpoint);
@@ -61,6 +70,10 @@ class ParticleSet {
   }
   FieldHandle<VecT> add_vector(const std::string& name, const std::string& unit, unsigned roles) {
     return add_column<VecT>(name, unit, FieldKind::vector, roles);
+  }
+  /// Registers a per-particle count (std::int32_t, zero-filled).
+  FieldHandle<std::int32_t> add_count(const std::string& name, const std::string& unit, unsigned roles) {
+    return add_column<std::int32_t>(name, unit, FieldKind::count, roles);
   }
 
   /// Handle of a field by name; invalid handle if absent or of another type.
@@ -150,7 +163,7 @@ class ParticleSet {
   /// reorder()'s gather target, one column per element type (each swap leaves the previous
   /// buffer here for the next field of that type).
   std::array<Column, std::variant_size_v<Column>> scratch_{Column(std::in_place_index<0>), Column(std::in_place_index<1>),
-                                                          Column(std::in_place_index<2>)};
+                                                          Column(std::in_place_index<2>), Column(std::in_place_index<3>)};
   Index n_ = 0;
   std::int64_t next_id_ = 0;
   FieldHandle<VecT> x_, v_;

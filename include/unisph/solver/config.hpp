@@ -77,16 +77,20 @@ struct SolveStats {
 /// Wall seconds per phase of one step (method.md §4).
 struct PhaseTimes {
   double neighbors = 0, density = 0, non_pressure = 0, integrate = 0;
-  std::array<double, 2> solve{0, 0};
-  double total() const { return neighbors + density + non_pressure + integrate + solve[0] + solve[1]; }
+  std::vector<double> solve;  ///< per solve of the formulation
+  double total() const {
+    double t = neighbors + density + non_pressure + integrate;
+    for (const double s : solve) t += s;
+    return t;
+  }
 };
 
 struct StepStats {
   std::int64_t step = 0;  ///< 1-based number of the step just taken
   double t = 0;           ///< time after the step
   double dt = 0;
-  int n_solves = 0;
-  std::array<SolveStats, 2> solves{};
+  int n_solves = 0;                ///< solves.size()
+  std::vector<SolveStats> solves;  ///< per solve of the formulation, in order
   double density_error = 0;  ///< mean_i max(rho_i/rho0 - 1, 0) of the state after the step
   double max_speed = 0;
   std::int64_t outside_domain = 0;  ///< fluid particles outside the domain box after the step

@@ -1,5 +1,6 @@
 #pragma once
-/// The relaxed Jacobi solve of the PPE (method.md §2), written once for every source term.
+/// The relaxed Jacobi solve of the PPE (docs/method.md §2), written once for every source term;
+/// the operator it applies is sph/pressure.hpp's.
 #include <algorithm>
 #include <cmath>
 #include <span>
@@ -10,41 +11,6 @@
 #include "unisph/util/parallel.hpp"
 
 namespace unisph {
-
-namespace detail {
-/// sum_k c[j_k] g_k over the pairs [kb, ke) of a row (g: the pair gradients, Dim scalars each),
-/// vectorised across the pairs (UNISPH_SIMD_SUM).
-template <int Dim, class Scalar>
-inline Vec<Dim, Scalar> gather_grad_sum(const Index* idx, const Scalar* g, const Scalar* c, Index kb, Index ke) {
-  Scalar s0 = 0, s1 = 0, s2 = 0;
-  UNISPH_SIMD_SUM(s0, s1, s2)
-  for (Index k = kb; k < ke; ++k) {
-    const Scalar cj = c[idx[k]];
-    s0 += cj * g[Dim * k];
-    s1 += cj * g[Dim * k + 1];
-    if constexpr (Dim == 3) s2 += cj * g[Dim * k + 2];
-  }
-  Vec<Dim, Scalar> r;
-  r[0] = s0;
-  r[1] = s1;
-  if constexpr (Dim == 3) r[2] = s2;
-  return r;
-}
-
-/// sum_k u[j_k].g_k over the pairs [kb, ke) of a row (u: Dim scalars per particle).
-template <int Dim, class Scalar>
-inline Scalar gather_dot_sum(const Index* idx, const Scalar* g, const Scalar* u, Index kb, Index ke) {
-  Scalar s = 0;
-  UNISPH_SIMD_SUM(s)
-  for (Index k = kb; k < ke; ++k) {
-    const Index j = idx[k];
-    Scalar d = u[Dim * j] * g[Dim * k] + u[Dim * j + 1] * g[Dim * k + 1];
-    if constexpr (Dim == 3) d += u[Dim * j + 2] * g[Dim * k + 2];
-    s += d;
-  }
-  return s;
-}
-}  // namespace detail
 
 /// Everything a solve reads and the scratch it writes. Spans are sized to the fluid count.
 template <int Dim, class Scalar>
@@ -85,6 +51,68 @@ struct JacobiControl {
   bool clamp = true;  ///< p >= 0 (free surfaces); off for closed or periodic boxes
 };
 
+namespace detail {
+/// Source, diagonal and warm start of a solve (fixed during its iterations). The reference
+/// |a_ii| scales the threshold below which a particle (isolated, spray) gets zero pressure:
+/// such a particle is marked inactive by a_ii = 0.
+template <int Dim, class Scalar, class Policy>
+void jacobi_prepare(const Policy& policy, const JacobiSystem<Dim, Scalar>& sys, const JacobiControl& ctl,
+                    std::span<Scalar> p) {
+  const Index n = sys.ff->rows();
+  const Scalar dt2 = sys.dt * sys.dt;
+  const Scalar warm = static_cast<Scalar>(ctl.warm_start);
+  const SourceContext<Scalar> ctx{sys.dt, sys.rho0, sys.rho, sys.drho_dt};
+  const Scalar aii_max = parallel_max<Scalar>(n, Scalar(0), [&](Index i) {
+    sys.source[i] = policy(ctx, i);
+    sys.a_ii[i] = dt2 * sys.diag0[i];
+    return -sys.a_ii[i];
+  });
+  const Scalar aii_min = Scalar(1e-6) * aii_max;
+  const bool scaled = !sys.diag_prev.empty();
+  parallel_for(n, [&](Index i) {
+    const bool active = -sys.a_ii[i] > aii_min;
+    const Scalar w = scaled ? warm * warm_start_scale(sys.diag_prev[i], sys.diag0[i]) : warm;
+    p[i] = active ? (ctl.clamp ? std::max(Scalar(0), w * p[i]) : w * p[i]) : Scalar(0);
+    if (!active) sys.a_ii[i] = 0;  // marks the particle as inactive below
+  });
+}
+
+/// p_i/rho_i^2 and q_i = m_i p_i/rho_i^2 of row i.
+template <int Dim, class Scalar>
+inline void jacobi_update_p_rho2(const JacobiSystem<Dim, Scalar>& sys, std::span<const Scalar> p, Index i) {
+  const Scalar pr2 = p[i] / (sys.rho[i] * sys.rho[i]);
+  sys.p_rho2[i] = pr2;
+  sys.q[i] = sys.m[i] * pr2;
+}
+
+/// a^p(p) and m_i a_i^p of every row (sph/pressure.hpp).
+template <int Dim, class Scalar>
+void jacobi_pressure_pass(const JacobiSystem<Dim, Scalar>& sys) {
+  const auto q = std::span<const Scalar>(sys.q);
+  parallel_for(sys.ff->rows(), [&](Index i) {
+    const Vec<Dim, Scalar> a =
+        pressure_acceleration_row<Dim, Scalar>(i, *sys.ff, sys.grad_sum[i], sys.wall_grad[i], sys.p_rho2[i], q, sys.gamma);
+    sys.a_p[i] = a;
+    sys.m_a[i] = sys.m[i] * a;
+  });
+}
+
+/// The residual s - A p of every row (into sys.residual) and the error of p (sum of e_i).
+template <int Dim, class Scalar>
+double jacobi_residual(const JacobiSystem<Dim, Scalar>& sys, const JacobiControl& ctl, std::span<const Scalar> p) {
+  const Scalar dt2 = sys.dt * sys.dt;
+  const auto m_a = std::span<const Vec<Dim, Scalar>>(sys.m_a);
+  return parallel_sum<double>(sys.ff->rows(), [&](Index i) -> double {
+    const Scalar resid =
+        sys.source[i] - ppe_product_row<Dim, Scalar>(i, *sys.ff, sys.grad_sum[i], sys.wall_grad[i], sys.a_p[i], m_a, dt2);
+    sys.residual[i] = resid;
+    // A particle under pressure must meet its target both ways; a free one (p = 0) only
+    // must not be compressed: its deficit cannot be corrected and counts zero.
+    return (p[i] > Scalar(0) || !ctl.clamp) ? std::abs(resid) : std::max(Scalar(0), -resid);
+  });
+}
+}  // namespace detail
+
 /// Solves A p = s with relaxed Jacobi, p_i <- max(0, p_i + omega (s_i - (A p)_i) / a_ii).
 /// `p` holds the previous solution on entry (warm start) and the new one on exit. The warm
 /// start is p_i^0 = warm_start p_i min(1, 2 d_i'/d_i), d' and d the diagonal (sys.diag0,
@@ -104,71 +132,23 @@ struct JacobiControl {
 /// and the column blows up (measured: hydrostatic column, warm start 1, tol 1e-5). The solve stops at
 /// the first p^k with eta <= tol and k >= min_iterations - 1 (so at least min_iterations operator
 /// applications), keeping p^k, or after max_iterations. Iterations = operator applications.
-template <int Dim, class Scalar, class Policy>
+template <int Dim, class Scalar, PpeSource<Scalar> Policy>
 SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>& sys, const JacobiControl& ctl,
                           std::span<Scalar> p) {
-  const auto& ff = *sys.ff;
-  const Index n = ff.rows();
-  const Scalar dt2 = sys.dt * sys.dt;
+  const Index n = sys.ff->rows();
   const Scalar omega = static_cast<Scalar>(ctl.omega);
-  const Scalar warm = static_cast<Scalar>(ctl.warm_start);
-  const SourceContext<Scalar> ctx{sys.dt, sys.rho0, sys.rho, sys.drho_dt};
   SolveStats st;
   st.name = Policy::name;
   if (n == 0) return st;
-
-  // Source and diagonal (fixed during the solve). The reference |a_ii| scales the threshold
-  // below which a particle (isolated, spray) gets zero pressure.
-  const Scalar aii_max = parallel_max<Scalar>(n, Scalar(0), [&](Index i) {
-    sys.source[i] = policy(ctx, i);
-    sys.a_ii[i] = dt2 * sys.diag0[i];
-    return -sys.a_ii[i];
-  });
-  const Scalar aii_min = Scalar(1e-6) * aii_max;
-  const bool scaled = !sys.diag_prev.empty();
-  parallel_for(n, [&](Index i) {
-    const bool active = -sys.a_ii[i] > aii_min;
-    const Scalar w = scaled ? warm * warm_start_scale(sys.diag_prev[i], sys.diag0[i]) : warm;
-    p[i] = active ? (ctl.clamp ? std::max(Scalar(0), w * p[i]) : w * p[i]) : Scalar(0);
-    if (!active) sys.a_ii[i] = 0;  // marks the particle as inactive below
-  });
-
-  // The two neighbour passes of A p, rearranged so that each pair reads one value of j:
-  //   a_i    = -(p_i/rho_i^2) (G_i + gamma g_i) - sum_j q_j gradW_ij,   q_j = m_j p_j/rho_j^2
-  //   (Ap)_i = dt^2 [ a_i.(G_i + g_i) - sum_j (m_j a_j).gradW_ij ]
-  // (the same operator as pressure_acceleration_row / ppe_product_row, g_i the wall sum).
+  detail::jacobi_prepare<Dim, Scalar>(policy, sys, ctl, p);
   const double inv_n_rho0 = 1.0 / (double(n) * double(sys.rho0));
-  auto update_p_rho2 = [&](Index i) {
-    const Scalar pr2 = p[i] / (sys.rho[i] * sys.rho[i]);
-    sys.p_rho2[i] = pr2;
-    sys.q[i] = sys.m[i] * pr2;
-  };
-  // The neighbour sums are vectorised across a row's pairs (detail::gather_*_sum).
-  const Index* idx = ff.list.indices.data();
-  const Scalar* grad = scalar_data(ff.grad_w);
-  const Scalar* m_a = scalar_data(sys.m_a);
-  auto pressure_pass = [&] {
-    parallel_for(n, [&](Index i) {
-      const Vec<Dim, Scalar> a = -sys.p_rho2[i] * (sys.grad_sum[i] + sys.gamma * sys.wall_grad[i]) -
-                                 detail::gather_grad_sum<Dim, Scalar>(idx, grad, sys.q.data(), ff.list.begin(i), ff.list.end(i));
-      sys.a_p[i] = a;
-      sys.m_a[i] = sys.m[i] * a;
-    });
-  };
-  parallel_for(n, update_p_rho2);
+  const auto pc = std::span<const Scalar>(p);
+  parallel_for(n, [&](Index i) { detail::jacobi_update_p_rho2<Dim, Scalar>(sys, pc, i); });
   bool done = false;
   for (int k = 0; k < ctl.max_iterations; ++k) {
-    pressure_pass();
+    detail::jacobi_pressure_pass<Dim, Scalar>(sys);
     // Residual s - A p^k and the error of p^k.
-    const double err_sum = parallel_sum<double>(n, [&](Index i) -> double {
-      const Scalar sum = sys.a_p[i].dot(sys.grad_sum[i] + sys.wall_grad[i]) -
-                         detail::gather_dot_sum<Dim, Scalar>(idx, grad, m_a, ff.list.begin(i), ff.list.end(i));
-      const Scalar resid = sys.source[i] - dt2 * sum;
-      sys.residual[i] = resid;
-      // A particle under pressure must meet its target both ways; a free one (p = 0) only
-      // must not be compressed: its deficit cannot be corrected and counts zero.
-      return (p[i] > Scalar(0) || !ctl.clamp) ? std::abs(resid) : std::max(Scalar(0), -resid);
-    });
+    const double err_sum = detail::jacobi_residual<Dim, Scalar>(sys, ctl, pc);
     st.iterations = k + 1;
     st.error = err_sum * inv_n_rho0;
     if (k + 1 >= ctl.min_iterations && st.error <= ctl.tolerance) {
@@ -180,11 +160,11 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
         const Scalar q = p[i] + omega * sys.residual[i] / sys.a_ii[i];
         p[i] = ctl.clamp ? std::max(Scalar(0), q) : q;
       }
-      update_p_rho2(i);
+      detail::jacobi_update_p_rho2<Dim, Scalar>(sys, pc, i);
     });
   }
   st.converged = done;
-  if (!done) pressure_pass();  // p was updated after the last evaluated error
+  if (!done) detail::jacobi_pressure_pass<Dim, Scalar>(sys);  // p was updated after the last evaluated error
   return st;
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 #include <span>
 
-#include "unisph/sph/views.hpp"
+#include "unisph/boundary/wall_terms.hpp"
 #include "unisph/util/parallel.hpp"
 
 namespace unisph {
@@ -19,11 +19,7 @@ void compute_density(const PairTable<Dim, Scalar>& ff, const BoundaryView<Dim, S
     UNISPH_SIMD_SUM(s)
     for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) s += m[idx[k]] * w[k];
     Scalar sum = m[i] * w0 + s;
-    if (walls) {
-      const auto& fb = *wall.pairs;
-      for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) sum += wall.psi[fb.list.indices[k]] * fb.w[k];
-    }
-    rho[i] = sum;
+    rho[i] = walls ? add_wall_density_row<Dim, Scalar>(i, wall, sum) : sum;
   });
 }
 
@@ -45,16 +41,7 @@ inline Scalar density_rate_row(Index i, const PairTable<Dim, Scalar>& ff, const 
     for (int a = 0; a < Dim; ++a) d += (ui[a] - us[Dim * j + a]) * g[Dim * k + a];
     sum += m[j] * d;
   }
-  if (wall.present()) {
-    const auto& fb = *wall.pairs;
-    const bool moving = !wall.v.empty();
-    for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
-      const Index b = fb.list.indices[k];
-      const Vec<Dim, Scalar> ub = moving ? Vec<Dim, Scalar>(ui - wall.v[b]) : ui;
-      sum += wall.psi[b] * ub.dot(fb.grad_w[k]);
-    }
-  }
-  return sum;
+  return wall.present() ? add_wall_density_rate_row<Dim, Scalar>(i, wall, ui, sum) : sum;
 }
 
 /// density_rate_row for every fluid particle.

@@ -1,94 +1,85 @@
 #pragma once
-/// The shared PPE operator of method.md §2: pressure acceleration, the diagonal a_ii and the
-/// matrix-free product (A p)_i. Written once for every source term.
+/// The PPE operator of docs/method.md §2, written once: pressure acceleration, the diagonal a_ii
+/// and the matrix-free product (A p)_i, for every source term. relaxed_jacobi
+/// (solver/jacobi.hpp) calls these rows; so do the compute_* loops below, which tests and
+/// benchmarks use.
+///
+/// The operator is the symmetric pressure force with the boundary by pressure mirroring
+/// (Akinci et al. 2012, eq. 10 for gamma = 1), factorised so that each pair reads one value of j:
+///   a_i    = -(p_i/rho_i^2) (G_i + gamma g_i) - sum_j q_j gradW_ij,   q_j = m_j p_j/rho_j^2
+///   (Ap)_i = dt^2 [ a_i.(G_i + g_i) - sum_j (m_j a_j).gradW_ij ]
+/// with G_i = sum_j m_j gradW_ij and g_i = sum_b Psi_b gradW_ib (compute_wall_gradient). This is
+///   a_i    = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) gradW_ij - gamma sum_b Psi_b (p_i/rho_i^2) gradW_ib
+///   (Ap)_i = dt^2 [ sum_j m_j (a_i - a_j).gradW_ij + sum_b Psi_b a_i.gradW_ib ]
+/// rearranged (gradW_ji = -gradW_ij).
 #include <span>
 
-#include "unisph/core/domain.hpp"
-
-#include "unisph/sph/views.hpp"
+#include "unisph/boundary/wall_terms.hpp"
 #include "unisph/util/parallel.hpp"
 
 namespace unisph {
 
-/// a_i^p = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) gradW_ij - gamma sum_b Psi_b (p_i/rho_i^2) gradW_ib
-/// (symmetric form; boundary by pressure mirroring, Akinci et al. 2012 eq. 10 for gamma = 1).
-/// `p_rho2` holds p_i / rho_i^2.
-/// `wall_grad_i` is sum_b Psi_b gradW_ib (see compute_wall_gradient; zero without walls).
+namespace detail {
+/// sum_k c[j_k] g_k over the pairs [kb, ke) of a row (g: the pair gradients, Dim scalars each),
+/// vectorised across the pairs (UNISPH_SIMD_SUM).
 template <int Dim, class Scalar>
-inline Vec<Dim, Scalar> pressure_acceleration_row(Index i, const PairTable<Dim, Scalar>& ff,
-                                                  const Vec<Dim, Scalar>& wall_grad_i, std::span<const Scalar> m,
-                                                  std::span<const Scalar> p_rho2, Scalar gamma) {
-  const Scalar pi = p_rho2[i];
-  Vec<Dim, Scalar> a = (-gamma * pi) * wall_grad_i;
-  for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
-    const Index j = ff.list.indices[k];
-    a -= (m[j] * (pi + p_rho2[j])) * ff.grad_w[k];
+inline Vec<Dim, Scalar> gather_grad_sum(const Index* idx, const Scalar* g, const Scalar* c, Index kb, Index ke) {
+  Scalar s0 = 0, s1 = 0, s2 = 0;
+  UNISPH_SIMD_SUM(s0, s1, s2)
+  for (Index k = kb; k < ke; ++k) {
+    const Scalar cj = c[idx[k]];
+    s0 += cj * g[Dim * k];
+    s1 += cj * g[Dim * k + 1];
+    if constexpr (Dim == 3) s2 += cj * g[Dim * k + 2];
   }
-  return a;
+  Vec<Dim, Scalar> r;
+  r[0] = s0;
+  r[1] = s1;
+  if constexpr (Dim == 3) r[2] = s2;
+  return r;
 }
 
-/// g_i = sum_b Psi_b gradW_ib: fixed while positions are, so computed once per neighbour search.
+/// sum_k u[j_k].g_k over the pairs [kb, ke) of a row (u: Dim scalars per particle).
 template <int Dim, class Scalar>
-void compute_wall_gradient(const BoundaryView<Dim, Scalar>& wall, Index n, std::span<Vec<Dim, Scalar>> g) {
-  if (!wall.present()) {
-    parallel_for(n, [&](Index i) { g[i] = Vec<Dim, Scalar>::Zero(); });
-    return;
+inline Scalar gather_dot_sum(const Index* idx, const Scalar* g, const Scalar* u, Index kb, Index ke) {
+  Scalar s = 0;
+  UNISPH_SIMD_SUM(s)
+  for (Index k = kb; k < ke; ++k) {
+    const Index j = idx[k];
+    Scalar d = u[Dim * j] * g[Dim * k] + u[Dim * j + 1] * g[Dim * k + 1];
+    if constexpr (Dim == 3) d += u[Dim * j + 2] * g[Dim * k + 2];
+    s += d;
   }
-  const auto& fb = *wall.pairs;
-  parallel_for(n, [&](Index i) {
-    Vec<Dim, Scalar> sum = Vec<Dim, Scalar>::Zero();
-    for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) sum += wall.psi[fb.list.indices[k]] * fb.grad_w[k];
-    g[i] = sum;
-  });
+  return s;
+}
+}  // namespace detail
+
+/// a_i^p of row i. `p_rho2_i` = p_i/rho_i^2, `q` = m_j p_j/rho_j^2 of every particle, `G_i` and
+/// `g_i` the fluid and wall gradient sums of the row.
+template <int Dim, class Scalar>
+inline Vec<Dim, Scalar> pressure_acceleration_row(Index i, const PairTable<Dim, Scalar>& ff, const Vec<Dim, Scalar>& G_i,
+                                                  const Vec<Dim, Scalar>& g_i, Scalar p_rho2_i,
+                                                  std::span<const Scalar> q, Scalar gamma) {
+  return -p_rho2_i * (G_i + gamma * g_i) -
+         detail::gather_grad_sum<Dim, Scalar>(ff.list.indices.data(), scalar_data(ff.grad_w), q.data(), ff.list.begin(i),
+                                              ff.list.end(i));
 }
 
-/// The explicit part of the wall pressure when the mirrored wall pressure is extrapolated
-/// hydrostatically, p_b = p_i + rho_i g.(x_b - x_i) (in the spirit of Adami et al. 2012, eq. 27):
-/// the symmetric wall term sum_b Psi_b (p_i + p_b)/rho_i^2 gradW_ib splits into the implicit
-/// gamma = 2 term of the PPE and this pressure-independent one,
-///   a_i -= 1/rho_i sum_b Psi_b (g.(x_b - x_i)) gradW_ib.
-/// Without it a wall-adjacent particle misses the wall side of the vertical pressure gradient
-/// and slides down a vertical slip wall (16 % of g at h = dx).
+/// (A p)_i of row i from the pressure accelerations: `a_i` of the row and `m_a` = m_j a_j of
+/// every particle.
 template <int Dim, class Scalar>
-void add_wall_hydrostatic_pressure(const BoundaryView<Dim, Scalar>& wall, const Domain<Dim, Scalar>& dom,
-                                   std::span<const Vec<Dim, Scalar>> x, std::span<const Vec<Dim, Scalar>> xb,
-                                   std::span<const Scalar> rho, const Vec<Dim, Scalar>& g, std::span<Vec<Dim, Scalar>> a) {
-  if (!wall.present()) return;
-  const auto& fb = *wall.pairs;
-  parallel_for(fb.rows(), [&](Index i) {
-    Vec<Dim, Scalar> sum = Vec<Dim, Scalar>::Zero();
-    for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
-      const Index b = fb.list.indices[k];
-      sum += (wall.psi[b] * g.dot(-dom.delta(x[i], xb[b]))) * fb.grad_w[k];
-    }
-    a[i] -= sum / rho[i];
-  });
-}
-
-template <int Dim, class Scalar>
-void compute_pressure_acceleration(const PairTable<Dim, Scalar>& ff, std::span<const Vec<Dim, Scalar>> wall_grad,
-                                   std::span<const Scalar> m, std::span<const Scalar> p_rho2, Scalar gamma,
-                                   std::span<Vec<Dim, Scalar>> a) {
-  parallel_for(ff.rows(), [&](Index i) { a[i] = pressure_acceleration_row(i, ff, wall_grad[i], m, p_rho2, gamma); });
-}
-
-/// (A p)_i = dt^2 [ sum_j m_j (a_i - a_j).gradW_ij + sum_b Psi_b a_i.gradW_ib ]  with a = a^p(p).
-template <int Dim, class Scalar>
-inline Scalar ppe_product_row(Index i, const PairTable<Dim, Scalar>& ff, const Vec<Dim, Scalar>& wall_grad_i,
-                              std::span<const Scalar> m, std::span<const Vec<Dim, Scalar>> a, Scalar dt2) {
-  const Vec<Dim, Scalar> ai = a[i];
-  Scalar sum = ai.dot(wall_grad_i);
-  for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
-    const Index j = ff.list.indices[k];
-    sum += m[j] * (ai - a[j]).dot(ff.grad_w[k]);
-  }
+inline Scalar ppe_product_row(Index i, const PairTable<Dim, Scalar>& ff, const Vec<Dim, Scalar>& G_i,
+                              const Vec<Dim, Scalar>& g_i, const Vec<Dim, Scalar>& a_i,
+                              std::span<const Vec<Dim, Scalar>> m_a, Scalar dt2) {
+  const Scalar sum = a_i.dot(G_i + g_i) - detail::gather_dot_sum<Dim, Scalar>(ff.list.indices.data(), scalar_data(ff.grad_w),
+                                                                              scalar_data(m_a), ff.list.begin(i), ff.list.end(i));
   return dt2 * sum;
 }
 
 /// Diagonal of A (Ihmsen et al. 2014, eqs. 8-9, with the boundary terms of method.md §2):
 ///   d_ii = -dt^2/rho_i^2 (sum_j m_j gradW_ij + gamma sum_b Psi_b gradW_ib)
 ///   a_ii = sum_j m_j (d_ii - d_ji).gradW_ij + sum_b Psi_b d_ii.gradW_ib,  d_ji = dt^2 m_i/rho_i^2 gradW_ij
-/// `grad_sum_out`, when given, receives sum_j m_j gradW_ij (computed on the way).
+/// `grad_sum_out`, when given, receives G_i = sum_j m_j gradW_ij (computed on the way).
 template <int Dim, class Scalar>
 inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const Vec<Dim, Scalar>& sum_b,
                                std::span<const Scalar> m, std::span<const Scalar> rho, Scalar dt2, Scalar gamma,
@@ -116,6 +107,28 @@ inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const 
   return d_ii.dot(sum_f + sum_b) - dt2 * m[i] * inv_rho2 * sum_sq;
 }
 
+/// G_i = sum_j m_j gradW_ij of every row (the fluid part of the pressure gradient's factor).
+template <int Dim, class Scalar>
+void compute_fluid_gradient(const PairTable<Dim, Scalar>& ff, std::span<const Scalar> m, std::span<Vec<Dim, Scalar>> G) {
+  parallel_for(ff.rows(), [&](Index i) {
+    G[i] = detail::gather_grad_sum<Dim, Scalar>(ff.list.indices.data(), scalar_data(ff.grad_w), m.data(), ff.list.begin(i),
+                                                ff.list.end(i));
+  });
+}
+
+/// a^p of every row from p_i/rho_i^2 (`p_rho2`); `G` from compute_fluid_gradient, `q` scratch
+/// for m_j p_j/rho_j^2.
+template <int Dim, class Scalar>
+void compute_pressure_acceleration(const PairTable<Dim, Scalar>& ff, std::span<const Vec<Dim, Scalar>> G,
+                                   std::span<const Vec<Dim, Scalar>> wall_grad, std::span<const Scalar> m,
+                                   std::span<const Scalar> p_rho2, Scalar gamma, std::span<Scalar> q,
+                                   std::span<Vec<Dim, Scalar>> a) {
+  parallel_for(ff.rows(), [&](Index i) { q[i] = m[i] * p_rho2[i]; });
+  parallel_for(ff.rows(), [&](Index i) {
+    a[i] = pressure_acceleration_row<Dim, Scalar>(i, ff, G[i], wall_grad[i], p_rho2[i], q, gamma);
+  });
+}
+
 template <int Dim, class Scalar>
 void compute_ppe_diagonal(const PairTable<Dim, Scalar>& ff, std::span<const Vec<Dim, Scalar>> wall_grad,
                           std::span<const Scalar> m, std::span<const Scalar> rho, Scalar dt, Scalar gamma,
@@ -123,11 +136,15 @@ void compute_ppe_diagonal(const PairTable<Dim, Scalar>& ff, std::span<const Vec<
   parallel_for(ff.rows(), [&](Index i) { a_ii[i] = ppe_diagonal_row(i, ff, wall_grad[i], m, rho, dt * dt, gamma); });
 }
 
+/// (A p) of every row from a = a^p(p); `m_a` scratch for m_j a_j.
 template <int Dim, class Scalar>
-void compute_ppe_product(const PairTable<Dim, Scalar>& ff, std::span<const Vec<Dim, Scalar>> wall_grad,
-                         std::span<const Scalar> m, std::span<const Vec<Dim, Scalar>> a, Scalar dt,
+void compute_ppe_product(const PairTable<Dim, Scalar>& ff, std::span<const Vec<Dim, Scalar>> G,
+                         std::span<const Vec<Dim, Scalar>> wall_grad, std::span<const Scalar> m,
+                         std::span<const Vec<Dim, Scalar>> a, Scalar dt, std::span<Vec<Dim, Scalar>> m_a,
                          std::span<Scalar> ap) {
-  parallel_for(ff.rows(), [&](Index i) { ap[i] = ppe_product_row(i, ff, wall_grad[i], m, a, dt * dt); });
+  parallel_for(ff.rows(), [&](Index i) { m_a[i] = m[i] * a[i]; });
+  const auto m_a_c = std::span<const Vec<Dim, Scalar>>(m_a);
+  parallel_for(ff.rows(), [&](Index i) { ap[i] = ppe_product_row<Dim, Scalar>(i, ff, G[i], wall_grad[i], a[i], m_a_c, dt * dt); });
 }
 
 }  // namespace unisph

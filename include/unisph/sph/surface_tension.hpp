@@ -6,7 +6,7 @@
 #include <span>
 
 #include "unisph/core/domain.hpp"
-#include "unisph/sph/views.hpp"
+#include "unisph/boundary/wall_view.hpp"
 #include "unisph/util/parallel.hpp"
 
 namespace unisph {

@@ -3,7 +3,7 @@
 #include <span>
 
 #include "unisph/core/domain.hpp"
-#include "unisph/sph/views.hpp"
+#include "unisph/boundary/wall_terms.hpp"
 #include "unisph/util/parallel.hpp"
 
 namespace unisph {
@@ -21,7 +21,6 @@ void add_laplacian_viscosity(const PairTable<Dim, Scalar>& ff, const BoundaryVie
   using V = Vec<Dim, Scalar>;
   const Scalar eta2 = Scalar(0.01) * h * h;
   const bool walls = no_slip && wall.present();
-  const bool moving = !wall.v.empty();
   parallel_for(ff.rows(), [&](Index i) {
     const V xi = x[i], vi = v[i];
     const Scalar rhoi = rho[i];
@@ -34,14 +33,7 @@ void add_laplacian_viscosity(const PairTable<Dim, Scalar>& ff, const BoundaryVie
     }
     sum *= nu;
     if (walls) {
-      const auto& fb = *wall.pairs;
-      V sb = V::Zero();
-      for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
-        const Index b = fb.list.indices[k];
-        const V x_ib = dom.delta(xi, xb[b]);
-        const Scalar f = x_ib.dot(fb.grad_w[k]) / (x_ib.squaredNorm() + eta2);
-        sb += (wall.psi[b] * f) * (moving ? V(vi - wall.v[b]) : vi);
-      }
+      const V sb = wall_viscous_sum<Dim, Scalar>(i, wall, dom, xi, xb, vi, eta2);
       sum += (Scalar(2) * nu / rhoi) * sb;
     }
     a[i] += sum;

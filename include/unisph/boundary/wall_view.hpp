@@ -1,6 +1,6 @@
 #pragma once
-/// What the SPH operators read: the fluid-fluid pair table and, optionally, the fluid-boundary
-/// pair table with the boundary samples' Psi_b = rho0 V_b and prescribed velocities.
+/// What the SPH operators read of the walls: the fluid-boundary pair table with the boundary
+/// samples' Psi_b = rho0 V_b and prescribed velocities. Owned by boundary/walls.hpp.
 #include <span>
 
 #include "unisph/neighbor/neighbor_list.hpp"

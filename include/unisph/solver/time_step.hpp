@@ -1,0 +1,53 @@
+#pragma once
+/// Time-step control (docs/method.md §1 step 3): each criterion is a named function, and
+/// TimeStepControl combines them. The robustness work adds step rejection here.
+#include <algorithm>
+#include <cmath>
+
+#include "unisph/solver/config.hpp"
+
+namespace unisph {
+
+/// Advective CFL step dt = lambda dx / max|v| (dt_max when the fluid is at rest).
+inline double cfl_step(double cfl, double dx, double vmax, double dt_max) { return vmax > 0 ? cfl * dx / vmax : dt_max; }
+
+/// Explicit viscous limit of the Laplacian viscosity (Morris et al. 1997): dt <= 0.125 h^2 / nu.
+inline double viscous_step(double h, double nu) { return 0.125 * h * h / nu; }
+
+/// The step that lands on an end time `max_dt` away (max_dt <= 0: no end time). A step capped at
+/// the time left would be arbitrarily short; a density-type solve then corrects the accumulated
+/// error within it (pressure ~ 1/dt^2) and kicks the fluid. So the last two steps share what is
+/// left: every step is at least half the CFL step. (1e-9: an end time that is a whole number of
+/// steps must not split the last one in two, the solve of a shorter step meets the same density
+/// tolerance with a coarser pressure.)
+inline double fit_to_end(double dt, double max_dt) {
+  if (max_dt > 0) {
+    if (max_dt <= dt * (1 + 1e-9)) return max_dt;
+    if (max_dt < 2 * dt) return 0.5 * max_dt;
+  }
+  return dt;
+}
+
+/// The step of a solver configuration: fixed, or the CFL step clamped to [dt_min, dt_max] and
+/// bounded by the viscous limit when the Laplacian viscosity is on.
+class TimeStepControl {
+ public:
+  TimeStepControl() = default;
+  TimeStepControl(const SolverConfig& cfg, double dx, double h)
+      : fixed_(cfg.dt_fixed), cfl_(cfg.cfl), dt_min_(cfg.dt_min), dt_max_(cfg.dt_max),
+        nu_(cfg.viscosity == ViscosityModel::laplacian ? cfg.viscosity_value : 0.0), dx_(dx), h_(h) {}
+
+  /// The step for a fluid whose largest speed is `vmax`, before fit_to_end.
+  double choose(double vmax) const {
+    if (fixed_ > 0) return fixed_;
+    double dt = cfl_step(cfl_, dx_, vmax, dt_max_);
+    dt = std::clamp(dt, dt_min_, dt_max_);
+    if (nu_ > 0) dt = std::min(dt, viscous_step(h_, nu_));
+    return dt;
+  }
+
+ private:
+  double fixed_ = 0, cfl_ = 0.4, dt_min_ = 1e-6, dt_max_ = 5e-3, nu_ = 0, dx_ = 0, h_ = 0;
+};
+
+}  // namespace unisph
