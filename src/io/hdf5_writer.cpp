@@ -3,15 +3,14 @@
 #include <hdf5.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <numeric>
 #include <system_error>
 #include <utility>
 #include <vector>
 
+#include "format.hpp"
 #include "unisph/io/atomic_file.hpp"
 #include "unisph/util/errors.hpp"
 
@@ -98,44 +97,13 @@ const char* xdmf_number_type(ScalarType type) {
   return (type == ScalarType::float32 || type == ScalarType::float64) ? "Float" : "Int";
 }
 
-std::string format_double(double value) {
-  char text[32];
-  const auto result = std::to_chars(text, text + sizeof text, value);
-  return std::string(text, result.ptr);
-}
-
-std::string xml_escape(std::string_view text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
-/// 2-component tuples of `size`-byte values as 3-component tuples with an all-zero-bits third
-/// value (0 and 0.0 alike).
-template <std::size_t size>
-std::vector<unsigned char> pad_to_3(const void* data, std::size_t n) {
-  const auto* in = static_cast<const unsigned char*>(data);
-  std::vector<unsigned char> out(3 * size * n);  // zero-initialised
-  for (std::size_t i = 0; i < n; ++i) std::memcpy(&out[3 * size * i], in + 2 * size * i, 2 * size);
-  return out;
-}
-
 /// Writes dataset `name` in `group`: n values (components == 1) or n x 3 (2 is padded to 3).
 void write_dataset(hid_t group, const std::string& name, ScalarType type, int components,
                    const void* data, std::size_t n, const Hdf5WriterOptions& options,
                    const std::string& where) {
   std::vector<unsigned char> padded;
   if (components == 2) {
-    padded = size_of(type) == 4 ? pad_to_3<4>(data, n) : pad_to_3<8>(data, n);
+    padded = detail::pad_to_3(data, n, size_of(type));
     data = padded.data();
     components = 3;
   }
@@ -193,14 +161,14 @@ std::string xmf_document(const std::vector<FrameEntry>& frames, const std::strin
   for (const FrameEntry& f : frames) {
     const std::string ns = std::to_string(f.n);
     x += "      <Grid Name=\"frame_" + f.group + "\" GridType=\"Uniform\">\n";
-    x += "        <Time Value=\"" + format_double(f.time) + "\"/>\n";
+    x += "        <Time Value=\"" + detail::format_double(f.time) + "\"/>\n";
     x += "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + ns +
          "\" NodesPerElement=\"1\">\n          " +
          data_item(f, h5_name, "connectivity", f.connectivity_type, 1) + "\n        </Topology>\n";
     x += "        <Geometry GeometryType=\"XYZ\">\n          " +
          data_item(f, h5_name, "position", f.points_type, 3) + "\n        </Geometry>\n";
     for (const XmfArray& a : f.arrays)
-      x += "        <Attribute Name=\"" + a.name + "\" AttributeType=\"" +
+      x += "        <Attribute Name=\"" + detail::xml_escape(a.name) + "\" AttributeType=\"" +
            (a.components == 1 ? "Scalar" : "Vector") + "\" Center=\"Node\">\n          " +
            data_item(f, h5_name, a.name, a.type, a.components) + "\n        </Attribute>\n";
     x += "      </Grid>\n";
@@ -220,7 +188,7 @@ struct Hdf5SeriesWriter::Impl {
   std::vector<FrameEntry> entries;
 
   void write_xmf() const {
-    write_file_atomic(xmf, xmf_document(entries, xml_escape(file.filename().string())));
+    write_file_atomic(xmf, xmf_document(entries, detail::xml_escape(file.filename().string())));
   }
 };
 

@@ -4,13 +4,13 @@
 
 #include <algorithm>
 #include <bit>
-#include <charconv>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <numeric>
 #include <system_error>
 
+#include "format.hpp"
 #include "unisph/io/atomic_file.hpp"
 #include "unisph/util/errors.hpp"
 
@@ -31,28 +31,6 @@ const char* vtk_type_name(ScalarType type) {
   return "?";
 }
 
-/// Shortest text that parses back to exactly `value`.
-std::string format_double(double value) {
-  char text[32];
-  const auto result = std::to_chars(text, text + sizeof text, value);
-  return std::string(text, result.ptr);
-}
-
-std::string xml_escape(std::string_view text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 /// Bytes of one appended array: either the caller's memory or a buffer built here.
 struct Blob {
   const void* external = nullptr;
@@ -63,22 +41,14 @@ struct Blob {
   }
 };
 
-/// 2-component tuples of `size`-byte values as 3-component tuples with an all-zero-bits third
-/// value (0 and 0.0 alike).
-template <std::size_t size>
-Blob pad_to_3(const void* data, std::size_t n) {
-  Blob blob;
-  blob.bytes = 3 * size * n;
-  blob.owned.resize(blob.bytes);  // zero-initialised
-  const auto* in = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i)
-    std::memcpy(&blob.owned[3 * size * i], in + 2 * size * i, 2 * size);
-  return blob;
-}
-
 /// The array as stored: 2-component tuples become 3-component tuples with a zero last value.
 Blob make_blob(ScalarType type, int components, const void* data, std::size_t n) {
-  if (components == 2) return size_of(type) == 4 ? pad_to_3<4>(data, n) : pad_to_3<8>(data, n);
+  if (components == 2) {
+    Blob blob;
+    blob.owned = detail::pad_to_3(data, n, size_of(type));
+    blob.bytes = blob.owned.size();
+    return blob;
+  }
   return Blob{data, {}, n * static_cast<std::size_t>(components) * size_of(type)};
 }
 
@@ -132,7 +102,7 @@ struct AppendedArray {
 
 std::string data_array_tag(const AppendedArray& a, const char* indent) {
   return std::string(indent) + "<DataArray type=\"" + vtk_type_name(a.type) + "\" Name=\"" +
-         xml_escape(a.name) + "\" NumberOfComponents=\"" + std::to_string(a.components) +
+         detail::xml_escape(a.name) + "\" NumberOfComponents=\"" + std::to_string(a.components) +
          "\" format=\"appended\" offset=\"" + std::to_string(a.offset) + "\"/>\n";
 }
 
@@ -173,7 +143,7 @@ void write_vtp(const std::filesystem::path& path, const FrameData& frame,
   xml += "\" header_type=\"UInt64\"";
   if (options.compress) xml += " compressor=\"vtkZLibDataCompressor\"";
   xml += ">\n  <PolyData>\n    <FieldData>\n      <DataArray type=\"Float64\" Name=\"TimeValue\" "
-         "NumberOfTuples=\"1\" format=\"ascii\">" + format_double(frame.time) +
+         "NumberOfTuples=\"1\" format=\"ascii\">" + detail::format_double(frame.time) +
          "</DataArray>\n    </FieldData>\n";
   const std::string ns = std::to_string(n);
   xml += "    <Piece NumberOfPoints=\"" + ns + "\" NumberOfVerts=\"" + ns +
@@ -239,8 +209,8 @@ void VtkSeriesWriter::write_pvd() const {
   xml += std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian";
   xml += "\">\n  <Collection>\n";
   for (const Entry& e : entries_)
-    xml += "    <DataSet timestep=\"" + format_double(e.time) + "\" group=\"\" part=\"0\" file=\"" +
-           xml_escape(e.file) + "\"/>\n";
+    xml += "    <DataSet timestep=\"" + detail::format_double(e.time) + "\" group=\"\" part=\"0\" file=\"" +
+           detail::xml_escape(e.file) + "\"/>\n";
   xml += "  </Collection>\n</VTKFile>\n";
   write_file_atomic(pvd_path(), xml);
 }

@@ -293,6 +293,16 @@ TEST_CASE("hdf5: a failed .xmf update rolls the frame back") {
   CHECK(read_all(dir.path / "run.xmf").find("<Time Value=\"4\"/>") != std::string::npos);
 }
 
+TEST_CASE("hdf5: the .xmf has the shortest time text and the file name XML-escaped") {
+  TempDir dir("text");
+  Hdf5SeriesWriter writer(dir.path / "r&d<1>.h5");
+  writer.write(Frame3d(4, 0, 8.35).data);
+  const std::string xmf = read_all(writer.xmf_path());
+  CHECK_MSG(xmf.find("<Time Value=\"8.35\"/>") != std::string::npos, xmf);  // not 8.3499999999999996
+  CHECK_MSG(xmf.find(">r&amp;d&lt;1&gt;.h5:/frames/000000/position</DataItem>") != std::string::npos, xmf);
+  CHECK(xmf.find("r&d") == std::string::npos);
+}
+
 TEST_CASE("hdf5: a killed run keeps every flushed frame") {
   TempDir dir("killed");
   const fs::path file = dir.path / "run.h5";

@@ -264,6 +264,29 @@ TEST_CASE("vtk: 2D float positions and vectors are padded with z = 0") {
   }
 }
 
+TEST_CASE("vtk: times are the shortest text that reads back, names are XML-escaped") {
+  TempDir dir("text");
+  VtkSeriesWriter writer(dir.path, "r&d<'1'>");
+  const std::vector<double> x{0, 0, 0};
+  for (const double t : {8.35, 0.1 + 0.2}) {
+    FrameData frame;
+    frame.time = t;
+    frame.set_points(std::span<const double>(x), 3);
+    std::string header;
+    read_vtp(writer.write(frame), &header);
+    const std::string text = t == 8.35 ? "8.35" : "0.30000000000000004";  // not 8.3499999999999996
+    CHECK_MSG(header.find("format=\"ascii\">" + text + "</DataArray>") != std::string::npos, header);
+  }
+  const std::string pvd = read_all(writer.pvd_path());
+  CHECK_MSG(pvd.find("timestep=\"8.35\" group=\"\" part=\"0\" file=\"r&amp;d&lt;&apos;1&apos;&gt;_000000.vtp\"") !=
+                std::string::npos,
+            pvd);
+  CHECK_MSG(pvd.find("timestep=\"0.30000000000000004\"") != std::string::npos, pvd);
+  const Pvd list = read_pvd(writer.pvd_path());
+  CHECK(list.files.size() == 2 && list.files[1] == "r&amp;d&lt;&apos;1&apos;&gt;_000001.vtp");
+  CHECK(fs::exists(dir.path / "r&d<'1'>_000001.vtp"));
+}
+
 TEST_CASE("vtk: an empty frame is a valid file") {
   TempDir dir("empty");
   VtkSeriesWriter writer(dir.path, "none");
