@@ -6,7 +6,8 @@
 #include <cstring>
 #include <ctime>
 #include <regex>
-#include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "unisph/config.hpp"
 #include "unisph/util/errors.hpp"
@@ -120,151 +121,54 @@ void CsvFile::flush() {
 
 // ---- summary.json ----------------------------------------------------------------------
 
-namespace {
-
-class Json {
- public:
-  Json& key(std::string_view k) {
-    separate();
-    string(k);
-    os_ << ": ";
-    after_key_ = true;
-    return *this;
-  }
-  Json& open(char c) {
-    start_item();
-    os_ << c;
-    first_.push_back(true);
-    return *this;
-  }
-  Json& close(char c) {
-    first_.pop_back();
-    os_ << '\n';
-    indent();
-    os_ << c;
-    return *this;
-  }
-  Json& value(double v) {
-    start_item();
-    if (!std::isfinite(v)) os_ << "null";
-    else if (v == std::trunc(v) && std::abs(v) < 1e15) os_ << static_cast<long long>(v);
-    else {
-      char buf[40];
-      std::snprintf(buf, sizeof buf, "%.17g", v);
-      os_ << buf;
-    }
-    return *this;
-  }
-  Json& value(std::string_view s) {
-    start_item();
-    string(s);
-    return *this;
-  }
-  Json& value(const std::string& s) { return value(std::string_view(s)); }
-  Json& value(const char* s) { return value(std::string_view(s)); }
-  std::string str() const { return os_.str() + "\n"; }
-
- private:
-  /// A value right after its key goes on the key's line; an array element or the top level
-  /// starts a new line.
-  void start_item() {
-    if (after_key_) after_key_ = false;
-    else if (!first_.empty()) separate();
-  }
-  void separate() {
-    if (!first_.back()) os_ << ',';
-    first_.back() = false;
-    os_ << '\n';
-    indent();
-  }
-  void indent() {
-    for (std::size_t i = 0; i < first_.size(); ++i) os_ << "  ";
-  }
-  void string(std::string_view s) {
-    os_ << '"';
-    for (char c : s) {
-      switch (c) {
-        case '"': os_ << "\\\""; break;
-        case '\\': os_ << "\\\\"; break;
-        case '\n': os_ << "\\n"; break;
-        case '\t': os_ << "\\t"; break;
-        case '\r': os_ << "\\r"; break;
-        default:
-          if (static_cast<unsigned char>(c) < 0x20) {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\u%04x", c);
-            os_ << buf;
-          } else {
-            os_ << c;
-          }
-      }
-    }
-    os_ << '"';
-  }
-  std::ostringstream os_;
-  std::vector<bool> first_;
-  bool after_key_ = false;
-};
-
-}  // namespace
-
 std::string summary_json(const RunReport& r) {
+  using Json = nlohmann::ordered_json;  // keys in the order written
   const RunSummary& s = r.summary;
-  Json j;
-  j.open('{');
-  j.key("unisph_version").value(UNISPH_VERSION_STRING);
-  j.key("status").value(r.status);
-  j.key("message").value(r.message);
-  j.key("case").value(r.case_file);
-  j.key("output_dir").value(r.output_dir);
-  j.key("description").value(r.description);
-  j.key("dimension").value(double(r.dimension));
-  j.key("scalar").value(r.scalar);
-  j.key("kernel").value(r.kernel);
-  j.key("method").value(r.method);
-  j.key("threads").value(double(r.threads));
-  j.key("particles").open('{');
-  j.key("fluid").value(double(s.fluid_particles));
-  j.key("boundary").value(double(s.boundary_particles));
-  j.close('}');
-  j.key("steps").value(double(s.steps));
-  j.key("sim_time").value(s.sim_time);
-  j.key("end_time").value(r.end_time);
-  j.key("mean_dt").value(s.mean_dt);
-  j.key("wall_time_s").value(r.wall_time_s);
-  j.key("solver_wall_time_s").value(s.wall_time);
-  j.key("frames").value(double(r.frames));
-  j.key("warnings").value(double(r.warnings));
-  j.key("solves").open('[');
+  Json solves = Json::array();
   for (std::size_t k = 0; k < s.solves.size(); ++k) {
     const auto& v = s.solves[k];
-    j.open('{');
-    j.key("name").value(v.name);
-    j.key("mean_iterations").value(v.mean_iterations);
-    j.key("max_iterations").value(double(v.max_iterations));
-    j.key("total_iterations").value(double(v.total_iterations));
-    j.key("not_converged").value(double(v.not_converged));
-    j.key("time_s").value(k < s.time.solve.size() ? s.time.solve[k] : 0.0);
-    j.close('}');
+    solves.push_back({{"name", v.name},
+                      {"mean_iterations", v.mean_iterations},
+                      {"max_iterations", v.max_iterations},
+                      {"total_iterations", v.total_iterations},
+                      {"not_converged", v.not_converged},
+                      {"time_s", k < s.time.solve.size() ? s.time.solve[k] : 0.0}});
   }
-  j.close(']');
-  j.key("mean_density_error").value(s.mean_density_error);
-  j.key("max_density_error").value(s.max_density_error);
-  j.key("max_outside_domain").value(s.max_outside_domain);
-  j.key("max_outside_depth_m").value(s.max_outside_depth);
-  j.key("phase_times_s").open('{');
-  j.key("neighbors").value(s.time.neighbors);
-  j.key("density").value(s.time.density);
-  j.key("non_pressure").value(s.time.non_pressure);
+  Json phases = {{"neighbors", s.time.neighbors}, {"density", s.time.density}, {"non_pressure", s.time.non_pressure}};
   for (std::size_t k = 0; k < s.solves.size() && k < s.time.solve.size(); ++k)
-    j.key("solve_" + s.solves[k].name).value(s.time.solve[k]);
-  j.key("integrate").value(s.time.integrate);
-  j.key("output").value(r.output_time_s);
-  j.close('}');
-  j.key("particle_steps_per_second").value(s.particle_steps_per_second);
-  j.key("memory_bytes").value(double(r.memory_bytes));
-  j.close('}');
-  return j.str();
+    phases["solve_" + s.solves[k].name] = s.time.solve[k];
+  phases["integrate"] = s.time.integrate;
+  phases["output"] = r.output_time_s;
+  const Json j = {{"unisph_version", UNISPH_VERSION_STRING},
+                  {"status", r.status},
+                  {"message", r.message},
+                  {"case", r.case_file},
+                  {"output_dir", r.output_dir},
+                  {"description", r.description},
+                  {"dimension", r.dimension},
+                  {"scalar", r.scalar},
+                  {"kernel", r.kernel},
+                  {"method", r.method},
+                  {"threads", r.threads},
+                  {"particles", {{"fluid", s.fluid_particles}, {"boundary", s.boundary_particles}}},
+                  {"steps", s.steps},
+                  {"sim_time", s.sim_time},
+                  {"end_time", r.end_time},
+                  {"mean_dt", s.mean_dt},
+                  {"wall_time_s", r.wall_time_s},
+                  {"solver_wall_time_s", s.wall_time},
+                  {"frames", r.frames},
+                  {"warnings", r.warnings},
+                  {"solves", std::move(solves)},
+                  {"mean_density_error", s.mean_density_error},
+                  {"max_density_error", s.max_density_error},
+                  {"max_outside_domain", s.max_outside_domain},
+                  {"max_outside_depth_m", s.max_outside_depth},
+                  {"phase_times_s", std::move(phases)},
+                  {"particle_steps_per_second", s.particle_steps_per_second},
+                  {"memory_bytes", r.memory_bytes}};
+  // Non-finite numbers become null; bytes that are not UTF-8 (a path) become U+FFFD.
+  return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace unisph::cli

@@ -95,9 +95,10 @@ struct RunReport {
 /// boundary}, steps, sim_time, end_time, mean_dt, wall_time_s (the whole run),
 /// solver_wall_time_s (inside step()), frames, warnings, solves [{name, mean_iterations,
 /// max_iterations, total_iterations, not_converged, time_s}], mean_density_error,
-/// max_density_error, phase_times_s {neighbors, density, non_pressure, solve_<name>...,
-/// integrate, output}, particle_steps_per_second (solver time only), memory_bytes.
-/// Non-finite numbers are written as null.
+/// max_density_error, max_outside_domain, max_outside_depth_m, phase_times_s {neighbors,
+/// density, non_pressure, solve_<name>..., integrate, output}, particle_steps_per_second
+/// (solver time only), memory_bytes. Written with nlohmann-json: counts are integers, reals
+/// the shortest text that reads back to the same double (8.35), non-finite numbers null.
 std::string summary_json(const RunReport& r);
 
 /// The current UTC time as "YYYY-MM-DDTHH:MM:SS.mmmZ".

@@ -4,7 +4,8 @@ usage: check_run.py OUT_DIR [--status S] [--method M] [--solves N] [--end-time T
                     [--threads N] [--formats vtk,hdf5] [--probes]
 
 Checks that every output file exists; that summary.json parses and has the required keys,
-with the expected status, method and number of solves; that steps.csv has one row per step
+with the expected status, method and number of solves, counts as whole numbers and end_time
+in its shortest round-trip text; that steps.csv has one row per step
 with the documented header; that probes.csv (with --probes) has the probe columns; that every
 frame the .pvd lists exists and is complete (its appended arrays are all there, it has the
 fluid particle count) and that the .pvd lists summary.frames frames; that the simulated time
@@ -82,7 +83,8 @@ def main(argv):
         need(os.path.isfile(os.path.join(out, f)), "missing output file " + f)
 
     with open(os.path.join(out, "summary.json")) as f:
-        s = json.load(f)
+        summary_text = f.read()
+    s = json.loads(summary_text)
     for key in ["particles", "steps", "sim_time", "wall_time_s", "solves", "mean_density_error",
                 "max_density_error", "phase_times_s", "particle_steps_per_second", "threads",
                 "method", "status", "message", "frames"]:
@@ -109,6 +111,13 @@ def main(argv):
         need(len(s["solves"]) == int(args["--solves"]),
              "%d solves, expected %s" % (len(s["solves"]), args["--solves"]))
     need(s["steps"] > 0, "no step was run")
+    for key in ["dimension", "steps", "frames", "warnings", "memory_bytes"]:
+        need(isinstance(s[key], int), "summary.json: %s is %r, not a whole number" % (key, s[key]))
+    if args["--end-time"]:
+        # Reals are the shortest text that reads back (0.05, not 0.050000000000000003).
+        shortest = repr(float(args["--end-time"]))
+        need(re.search(r'"end_time": %s[,\n]' % re.escape(shortest), summary_text),
+             "summary.json: end_time is not written as %s" % shortest)
 
     with open(os.path.join(out, "steps.csv")) as f:
         rows = list(csv.reader(f))
