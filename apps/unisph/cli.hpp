@@ -2,6 +2,7 @@
 /// The `unisph` command line: options of the commands, exit codes, and the entry points that
 /// main.cpp calls. Everything in apps/unisph is the application, not the library: it is the
 /// one place that prints, maps errors to exit codes and touches the process (signals, threads).
+#include <exception>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -17,6 +18,18 @@ enum ExitCode : int {
   exit_io = 3,           ///< output directory not writable, disk full
   exit_interrupted = 130 ///< SIGINT / SIGTERM: stopped after the current step (128 + SIGINT)
 };
+
+/// A failure: its exit code and message.
+struct Failure {
+  int code;
+  std::string message;
+};
+
+/// The one mapping from an exception to an exit code and message (dispatch.cpp):
+/// InvalidParticle / SimulationError -> exit_simulation, "simulation failed: ..."; ConfigError
+/// -> exit_usage, "invalid setup: ..."; IoError -> exit_io, "I/O error: ..."; std::bad_alloc
+/// -> exit_simulation, "out of memory"; anything else -> exit_simulation, "internal error: ...".
+Failure failure_of(std::exception_ptr e);
 
 /// Options of `unisph run` (and, for the case part, of `unisph check`).
 struct RunOptions {

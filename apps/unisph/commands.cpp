@@ -82,6 +82,37 @@ std::optional<io::Case> load_for_command(const RunOptions& opt, int& rc, std::ve
   return c;
 }
 
+/// The closing lines of a run, by its exit code: the summary and where to look (ok), what
+/// stopped it (interrupted), or the error and the frames kept (failed); they go to the log too.
+void print_outcome(int rc, const RunReport& report, const RunOptions& opt, const fs::path& out, bool summary_written,
+                   RunLog& log) {
+  const std::string closing = report.solver_started ? closing_text(report) : std::string("no step was run");
+  if (rc == exit_ok) {
+    log.info("completed: " + closing);
+    if (!opt.quiet) {
+      std::printf("unisph: completed: %s\n", closing.c_str());
+      std::printf("unisph: output in %s/\n", out.c_str());
+      if (report.frames > 0)
+        for (const auto& f : report.frame_index_files)
+          std::printf("unisph: open in ParaView: paraview %s\n", f.c_str());
+    }
+  } else if (rc == exit_interrupted) {
+    log.warning(report.message);
+    std::fprintf(stderr, "unisph: interrupted: %s; last frame%s written to %s/\n", report.message.c_str(),
+                 summary_written ? " and summary" : "", out.c_str());
+  } else {
+    log.error(report.message);
+    std::fprintf(stderr, "unisph: %s\n", report.message.c_str());
+    if (rc == exit_usage) std::fprintf(stderr, "unisph: nothing was run.\n");
+    else if (report.frames > 0)
+      std::fprintf(stderr, "unisph: the %zu frames written before the failure are in %s/\n", report.frames,
+                   out.c_str());
+  }
+  if (report.warnings > 0 && !opt.quiet)
+    std::fprintf(stderr, "unisph: %zu warnings (solves that did not converge), see %s\n", report.warnings,
+                 log.path().c_str());
+}
+
 }  // namespace
 
 int check_command(const RunOptions& opt) {
@@ -141,31 +172,7 @@ int run_command(const RunOptions& opt) {
     if (rc == exit_ok || rc == exit_interrupted) rc = exit_io;
   }
 
-  const std::string closing = report.solver_started ? closing_text(report) : std::string("no step was run");
-  if (rc == exit_ok) {
-    log->info("completed: " + closing);
-    if (!opt.quiet) {
-      std::printf("unisph: completed: %s\n", closing.c_str());
-      std::printf("unisph: output in %s/\n", out.c_str());
-      if (report.frames > 0)
-        for (const auto& f : report.frame_index_files)
-          std::printf("unisph: open in ParaView: paraview %s\n", f.c_str());
-    }
-  } else if (rc == exit_interrupted) {
-    log->warning(report.message);
-    std::fprintf(stderr, "unisph: interrupted: %s; last frame%s written to %s/\n", report.message.c_str(),
-                 summary_written ? " and summary" : "", out.c_str());
-  } else {
-    log->error(report.message);
-    std::fprintf(stderr, "unisph: %s\n", report.message.c_str());
-    if (rc == exit_usage) std::fprintf(stderr, "unisph: nothing was run.\n");
-    else if (report.frames > 0)
-      std::fprintf(stderr, "unisph: the %zu frames written before the failure are in %s/\n", report.frames,
-                   out.c_str());
-  }
-  if (report.warnings > 0 && !opt.quiet)
-    std::fprintf(stderr, "unisph: %zu warnings (solves that did not converge), see %s\n", report.warnings,
-                 log->path().c_str());
+  print_outcome(rc, report, opt, out, summary_written, *log);
   if (log->failed()) {
     std::fprintf(stderr, "unisph: could not write every line of %s\n", log->path().c_str());
     if (rc == exit_ok) rc = exit_io;

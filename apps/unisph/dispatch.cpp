@@ -1,5 +1,8 @@
 // The one switch from the runtime (dimension, scalar, kernel) of a case to the solver's
-// template instantiations (design.md, principle 3), and the steps.csv rows.
+// template instantiations (design.md, principle 3), the steps.csv rows, and the mapping of a
+// run's errors to exit codes.
+#include <new>
+
 #include "run_loop.hpp"
 
 namespace unisph::cli {
@@ -33,6 +36,27 @@ std::vector<double> step_row(const StepStats& st) {
   row.push_back(st.max_speed);
   row.push_back(st.wall);
   return row;
+}
+
+Failure failure_of(std::exception_ptr e) {
+  // Most derived first: InvalidParticle and the others all derive from unisph::Error.
+  try {
+    std::rethrow_exception(e);
+  } catch (const InvalidParticle& x) {
+    return {exit_simulation, std::string("simulation failed: ") + x.what()};
+  } catch (const SimulationError& x) {
+    return {exit_simulation, std::string("simulation failed: ") + x.what()};
+  } catch (const ConfigError& x) {
+    return {exit_usage, std::string("invalid setup: ") + x.what()};
+  } catch (const IoError& x) {
+    return {exit_io, std::string("I/O error: ") + x.what()};
+  } catch (const std::bad_alloc&) {
+    return {exit_simulation, "out of memory"};
+  } catch (const std::exception& x) {
+    return {exit_simulation, std::string("internal error: ") + x.what()};
+  } catch (...) {
+    return {exit_simulation, "internal error: an exception that is not a std::exception"};
+  }
 }
 
 }  // namespace unisph::cli

@@ -164,10 +164,11 @@ int main(int argc, char** argv) {
   if (const int rc = parse_command(argc - 1, argv + 1, is_run, options); rc >= 0) return rc;
   try {
     return is_run ? run_command(options) : check_command(options);
-  } catch (const std::exception& e) {
+  } catch (...) {
     // The commands map every expected error to its exit code; this is a bug or a resource
     // failure outside the run loop.
-    std::fprintf(stderr, "unisph: internal error: %s\n", e.what());
-    return exit_simulation;
+    const Failure f = failure_of(std::current_exception());
+    std::fprintf(stderr, "unisph: %s\n", f.message.c_str());
+    return f.code;
   }
 }

@@ -5,9 +5,9 @@
 /// frame. Errors are caught here, where the solver's statistics still exist, and turned into
 /// a status, a message and an exit code; commands.cpp writes summary.json from them.
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <memory>
-#include <new>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -85,127 +85,144 @@ bool check_finite(const Solver& s, const StepStats& st) {
   return false;
 }
 
+/// The outputs of one run loop: the frame series, probes.csv and steps.csv. The seconds
+/// spent writing them add up in the report's output_time_s, which survives a failure.
+template <class Solver>
+class RunOutputs {
+ public:
+  RunOutputs(const io::Case& c, RunContext& ctx, const Solver& s)
+      : solver_(s), report_(ctx.report), frames_(ctx.out_dir, c, ctx.case_text), builder_(s, c.output.fields),
+        probes_(c) {
+    for (const auto& f : frames_.index_files()) report_.frame_index_files.push_back(f.string());
+    if (!probes_.empty()) probes_csv_.emplace(ctx.out_dir / "probes.csv", probe_columns(c));
+    std::vector<std::string> solve_names;
+    for (const auto& v : s.summary().solves) solve_names.push_back(v.name);
+    steps_.emplace(ctx.out_dir / "steps.csv", step_columns(solve_names));
+  }
+
+  void write_frame() {
+    timed([&] { frames_.write(builder_.build(solver_)); });
+    report_.frames = frames_.count();
+  }
+  void sample_probes() {
+    if (probes_csv_) timed([&] { probes_csv_->row(probes_.sample(solver_)); });
+  }
+  void write_step(const StepStats& st) {
+    timed([&] { steps_->row(step_row(st)); });
+  }
+  void flush() {
+    steps_->flush();
+    if (probes_csv_) probes_csv_->flush();
+  }
+  std::size_t frame_count() const { return frames_.count(); }
+
+ private:
+  template <class F>
+  void timed(F&& write) {
+    const double t0 = monotonic_seconds();
+    write();
+    report_.output_time_s += monotonic_seconds() - t0;
+  }
+
+  const Solver& solver_;
+  RunReport& report_;
+  FrameSeries frames_;
+  FrameBuilder<Solver> builder_;
+  const ProbeSampler<Solver> probes_;
+  std::optional<CsvFile> probes_csv_;
+  std::optional<CsvFile> steps_;
+};
+
+/// Builds the scene and the solver of the case, logging what they are.
+template <class Solver, int Dim, class Scalar, class Kernel>
+std::unique_ptr<Solver> make_solver(const io::Case& c, RunLog& log) {
+  Scene<Dim, Scalar> scene = build_scene<Dim, Scalar, Kernel>(c);
+  std::ostringstream os;
+  os << "scene: " << scene.fluid.size() << " fluid particles, " << scene.boundary.size() << " wall samples; dx = "
+     << scene.dx << " m, h = " << scene.h << " m, particle volume " << scene.volume << " m^" << Dim;
+  log.info(os.str());
+  const SolverConfig cfg = solver_config(c);
+  log.info(std::string("solver: wall viscosity ") + (cfg.wall_no_slip ? "no-slip" : "free-slip") +
+           ", boundary_gamma " + std::to_string(cfg.boundary_gamma) +
+           (cfg.clamp_pressure ? ", pressure clamped at 0" : ", pressure not clamped"));
+  return std::make_unique<Solver>(std::move(scene), cfg, log.sink());
+}
+
+/// Logs the warnings of one step: a non-finite statistic of a finite state (every step), and
+/// the first step with fluid particles outside the domain box (once, through `warned_outside`).
+template <class Solver>
+void warn_step(const Solver& s, const StepStats& st, RunLog& log, bool& warned_outside) {
+  if (!check_finite(s, st))
+    log.warning("step " + std::to_string(st.step) + ": the solver reported max_speed " + std::to_string(st.max_speed) +
+                " and density_error " + std::to_string(st.density_error) +
+                ", but every particle velocity and density is finite; the run goes on");
+  if (st.outside_domain > 0 && !warned_outside) {
+    log.warning("step " + std::to_string(st.step) + ": " + std::to_string(st.outside_domain) +
+                " fluid particles are outside the domain box, the deepest " + std::to_string(st.outside_depth) +
+                " m beyond it (into a wall's sample layers, or out of an open tank); summary.json "
+                "max_outside_domain and max_outside_depth_m give the worst step");
+    warned_outside = true;
+  }
+}
+
+/// Writes frame 0, steps to time.end (or a stop signal) writing the outputs on their
+/// schedules and the final frame, then sets the report's status and message; returns the
+/// exit code.
+template <class Solver>
+int step_to_end(Solver& s, RunOutputs<Solver>& out, const io::Case& c, RunContext& ctx) {
+  const double end = c.time.end, eps = 1e-9 * end;
+  Schedule frame_due(c.output.every, eps), probe_due(c.probe_every, eps);
+  out.write_frame();
+  out.sample_probes();
+  ctx.log.info("frame 0 written (t = 0)");
+  const double loop_start = monotonic_seconds();
+  bool last_written = true, warned_outside = false;
+  while (s.time() < end - eps && !stop_requested()) {
+    const StepStats& st = s.step(end - s.time());  // the last step lands on time.end
+    out.write_step(st);  // before the check: the row of a failed step is the evidence
+    warn_step(s, st, ctx.log, warned_outside);
+    last_written = frame_due.due(st.t);
+    if (last_written) out.write_frame();
+    if (probe_due.due(st.t)) out.sample_probes();
+    ctx.progress.update(st, monotonic_seconds() - loop_start);
+  }
+  if (!last_written) out.write_frame();
+  out.flush();
+  std::ostringstream os;
+  os.precision(6);
+  os << s.steps() << " steps to t = " << s.time() << " s, " << out.frame_count() << " frames";
+  if (stop_requested() && s.time() < end - eps) {
+    ctx.report.status = "interrupted";
+    ctx.report.message = std::string("stopped by ") + signal_name(stop_signal()) + " after " + os.str();
+    return exit_interrupted;
+  }
+  ctx.report.message = os.str();
+  return exit_ok;
+}
+
+/// Runs the case with one solver type: every error is caught here, where the solver's
+/// statistics still exist, and becomes the report's status and message and the exit code.
 template <int Dim, class Scalar, class Kernel>
 int run_case(const io::Case& c, RunContext& ctx) {
   using Solver = IncompressibleSolver<Dim, Scalar, Kernel>;
   RunReport& rep = ctx.report;
-  RunLog& log = ctx.log;
   std::unique_ptr<Solver> solver;
-  double output_time = 0;
   int rc = exit_ok;
   try {
-    Scene<Dim, Scalar> scene = build_scene<Dim, Scalar, Kernel>(c);
-    {
-      std::ostringstream os;
-      os << "scene: " << scene.fluid.size() << " fluid particles, " << scene.boundary.size()
-         << " wall samples; dx = " << scene.dx << " m, h = " << scene.h << " m, particle volume "
-         << scene.volume << " m^" << Dim;
-      log.info(os.str());
-    }
-    const SolverConfig cfg = solver_config(c);
-    log.info(std::string("solver: wall viscosity ") + (cfg.wall_no_slip ? "no-slip" : "free-slip") +
-             ", boundary_gamma " + std::to_string(cfg.boundary_gamma) +
-             (cfg.clamp_pressure ? ", pressure clamped at 0" : ", pressure not clamped"));
-    solver = std::make_unique<Solver>(std::move(scene), cfg, log.sink());
+    solver = make_solver<Solver, Dim, Scalar, Kernel>(c, ctx.log);
     rep.solver_started = true;
-
-    FrameSeries frames(ctx.out_dir, c, ctx.case_text);
-    for (const auto& f : frames.index_files()) rep.frame_index_files.push_back(f.string());
-    FrameBuilder<Solver> builder(c.output.fields);
-    const ProbeSampler<Solver> probes(c);
-    std::optional<CsvFile> probes_csv;
-    if (!probes.empty()) probes_csv.emplace(ctx.out_dir / "probes.csv", probe_columns(c));
-    std::vector<std::string> solve_names;
-    for (const auto& s : solver->summary().solves) solve_names.push_back(s.name);
-    CsvFile steps(ctx.out_dir / "steps.csv", step_columns(solve_names));
-
-    auto write_frame = [&] {
-      const double t0 = monotonic_seconds();
-      frames.write(builder.build(*solver));
-      output_time += monotonic_seconds() - t0;
-      rep.frames = frames.count();
-    };
-    auto sample_probes = [&] {
-      if (!probes_csv) return;
-      const double t0 = monotonic_seconds();
-      probes_csv->row(probes.sample(*solver));
-      output_time += monotonic_seconds() - t0;
-    };
-
-    const double end = c.time.end, eps = 1e-9 * end;
-    Schedule frame_due(c.output.every, eps), probe_due(c.probe_every, eps);
-    write_frame();
-    sample_probes();
-    log.info("frame 0 written (t = 0)");
-    const double loop_start = monotonic_seconds();
-    bool last_written = true, warned_outside = false;
-    while (solver->time() < end - eps && !stop_requested()) {
-      const StepStats& st = solver->step(end - solver->time());  // the last step lands on time.end
-      const double t0 = monotonic_seconds();
-      steps.row(step_row(st));  // before the check: the row of a failed step is the evidence
-      output_time += monotonic_seconds() - t0;
-      if (!check_finite(*solver, st))
-        log.warning("step " + std::to_string(st.step) + ": the solver reported max_speed " +
-                    std::to_string(st.max_speed) + " and density_error " + std::to_string(st.density_error) +
-                    ", but every particle velocity and density is finite; the run goes on");
-      if (st.outside_domain > 0 && !warned_outside) {
-        log.warning("step " + std::to_string(st.step) + ": " + std::to_string(st.outside_domain) +
-                    " fluid particles are outside the domain box, the deepest " + std::to_string(st.outside_depth) +
-                    " m beyond it (into a wall's sample layers, or out of an open tank); summary.json "
-                    "max_outside_domain and max_outside_depth_m give the worst step");
-        warned_outside = true;
-      }
-      last_written = false;
-      if (frame_due.due(st.t)) {
-        write_frame();
-        last_written = true;
-      }
-      if (probe_due.due(st.t)) sample_probes();
-      ctx.progress.update(st, monotonic_seconds() - loop_start);
-    }
-    if (!last_written) write_frame();
-    steps.flush();
-    if (probes_csv) probes_csv->flush();
-    std::ostringstream os;
-    os.precision(6);
-    os << solver->steps() << " steps to t = " << solver->time() << " s, " << frames.count() << " frames";
-    if (stop_requested() && solver->time() < end - eps) {
-      rep.status = "interrupted";
-      rep.message = std::string("stopped by ") + signal_name(stop_signal()) + " after " + os.str();
-      rc = exit_interrupted;
-    } else {
-      rep.message = os.str();
-    }
-  } catch (const InvalidParticle& e) {
+    RunOutputs<Solver> outputs(c, ctx, *solver);
+    rc = step_to_end(*solver, outputs, c, ctx);
+  } catch (...) {
+    Failure f = failure_of(std::current_exception());
     rep.status = "failed";
-    rep.message = std::string("simulation failed: ") + e.what();
-    rc = exit_simulation;
-  } catch (const SimulationError& e) {
-    rep.status = "failed";
-    rep.message = std::string("simulation failed: ") + e.what();
-    rc = exit_simulation;
-  } catch (const ConfigError& e) {
-    rep.status = "failed";
-    rep.message = std::string("invalid setup: ") + e.what();
-    rc = exit_usage;
-  } catch (const IoError& e) {
-    rep.status = "failed";
-    rep.message = std::string("I/O error: ") + e.what();
-    rc = exit_io;
-  } catch (const std::bad_alloc&) {
-    rep.status = "failed";
-    rep.message = "out of memory";
-    rc = exit_simulation;
-  } catch (const std::exception& e) {
-    rep.status = "failed";
-    rep.message = std::string("internal error: ") + e.what();
-    rc = exit_simulation;
+    rep.message = std::move(f.message);
+    rc = f.code;
   }
   if (solver) {
     rep.summary = solver->summary();
     rep.memory_bytes = solver->bytes();
   }
-  rep.output_time_s = output_time;
   return rc;
 }
 
