@@ -46,15 +46,9 @@ class FrameSeries {
   double last_time_ = -1;
 };
 
-/// The role bit of a field written only when the case's output.fields names it.
-/// TEMPORARY (issue 14 merge): stands for unisph::role_optional_output (= 8) until the solver's
-/// registry has it; the coordinator replaces this constant with that enumerator.
-inline constexpr unsigned optional_output_role = 8;
-
 /// Builds the FrameData of a solver's current state by walking its fluid field registry:
 /// position (the points), every other role_output field in registry order, then the optional
-/// output fields named in output.fields, in that order. Holds the arrays it computes, so it
-/// must outlive the write.
+/// output fields (role_optional_output) named in output.fields, in that order.
 template <class Solver>
 class FrameBuilder {
  public:
@@ -67,7 +61,7 @@ class FrameBuilder {
   FrameBuilder(const Solver& s, const std::vector<std::string>& optional) {
     const auto& fields = s.fluid().fields();
     for (std::size_t slot = 0; slot < fields.size(); ++slot)
-      if (fields[slot].has(role_output) && fields[slot].name != "position") items_.push_back({slot, Computed::none});
+      if (fields[slot].has(role_output) && fields[slot].name != "position") items_.push_back(slot);
     for (const auto& name : optional) items_.push_back(resolve(fields, name));
   }
 
@@ -77,61 +71,24 @@ class FrameBuilder {
     io::FrameData frame;
     frame.time = s.time();
     frame.set_points(flat(f.x()), dim);
-    for (const Item& item : items_) {
-      if (item.computed != Computed::none) {
-        add_computed(frame, s, item.computed);
-        continue;
-      }
-      const std::string& name = f.fields()[item.slot].name;
+    for (const std::size_t slot : items_) {
+      const std::string& name = f.fields()[slot].name;
       std::visit(
           [&](const auto& column) {
             using T = typename std::decay_t<decltype(column)>::value_type;
             if constexpr (std::is_same_v<T, VecT>) frame.add_vector(name, flat(std::span<const T>(column)), dim);
             else frame.add_scalar(name, column);
           },
-          f.column(item.slot));
+          f.column(slot));
     }
     return frame;
   }
 
  private:
-  // TEMPORARY (issue 14 merge): acceleration, a_ii and neighbors are not registry fields of
-  // the solver yet, so they are taken from its accessors; the coordinator removes Computed,
-  // add_computed and the fallback in resolve() when the solver registers them.
-  enum class Computed { none, acceleration, a_ii, neighbors };
-
-  struct Item {
-    std::size_t slot;   ///< the registry slot (computed == none)
-    Computed computed;
-  };
-
-  static bool optional_output(const FieldInfo& info) {
-    // TEMPORARY (issue 14 merge): pressure_<solve> is not yet registered with the optional role.
-    return (info.roles & optional_output_role) != 0 || info.name.starts_with("pressure_");
-  }
-
-  static Item resolve(const std::vector<FieldInfo>& fields, const std::string& name) {
+  static std::size_t resolve(const std::vector<FieldInfo>& fields, const std::string& name) {
     for (std::size_t slot = 0; slot < fields.size(); ++slot)
-      if (fields[slot].name == name && optional_output(fields[slot])) return {slot, Computed::none};
-    // TEMPORARY (issue 14 merge): the three fields the solver does not register yet.
-    if (name == "acceleration") return {0, Computed::acceleration};
-    if (name == "a_ii") return {0, Computed::a_ii};
-    if (name == "neighbors") return {0, Computed::neighbors};
+      if (fields[slot].name == name && fields[slot].has(role_optional_output)) return slot;
     throw ConfigError("frame field \"" + name + "\" does not exist for this method");
-  }
-
-  // TEMPORARY (issue 14 merge): see Computed.
-  void add_computed(io::FrameData& frame, const Solver& s, Computed what) {
-    if (what == Computed::acceleration) {
-      frame.add_vector("acceleration", flat(s.acceleration()), dim);
-    } else if (what == Computed::a_ii) {
-      frame.add_scalar("a_ii", s.diagonal());
-    } else {
-      const auto n = static_cast<std::size_t>(s.fluid().size());
-      neighbors_.resize(n);
-      for (std::size_t i = 0; i < n; ++i) neighbors_[i] = s.neighbor_count(static_cast<Index>(i));
-      frame.add_scalar("neighbors", neighbors_);
-    }
   }
 
   template <class V>
@@ -139,8 +96,7 @@ class FrameBuilder {
     return {reinterpret_cast<const Scalar*>(v.data()), v.size() * static_cast<std::size_t>(dim)};
   }
 
-  std::vector<Item> items_;
-  std::vector<std::int32_t> neighbors_;
+  std::vector<std::size_t> items_;  ///< registry slots, in frame order
 };
 
 }  // namespace unisph::cli
