@@ -49,8 +49,9 @@ if(NOT TARGET hdf5::hdf5)
 endif()
 find_package(ZLIB REQUIRED)
 find_package(toml11 3.7 REQUIRED CONFIG)  # Debian's libtoml11-dev: header-only, toml11::toml11
+find_package(nlohmann_json 3 REQUIRED CONFIG)  # Debian's nlohmann-json3-dev: header-only, CLI only
 message(STATUS "unisph: Eigen ${Eigen3_VERSION}, HDF5 ${HDF5_VERSION}, zlib ${ZLIB_VERSION_STRING}, "
-               "toml11 ${toml11_VERSION}, OpenMP ${UNISPH_HAVE_OPENMP}")
+               "toml11 ${toml11_VERSION}, nlohmann_json ${nlohmann_json_VERSION}, OpenMP ${UNISPH_HAVE_OPENMP}")
 
 # ---------------------------------------------------------------------------------------
 # Generated files: config.hpp (installed) and version.cpp (keeps libunisph non-empty)
@@ -117,7 +118,7 @@ endforeach()
 file(GLOB UNISPH_CLI_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/apps/unisph/*.cpp")
 if(UNISPH_CLI_SOURCES)
   add_executable(unisph_cli ${UNISPH_CLI_SOURCES})
-  target_link_libraries(unisph_cli PRIVATE unisph::io unisph::unisph)
+  target_link_libraries(unisph_cli PRIVATE unisph::io unisph::unisph nlohmann_json::nlohmann_json)
   unisph_target_defaults(unisph_cli)
   set_target_properties(unisph_cli PROPERTIES
     OUTPUT_NAME unisph

@@ -17,7 +17,7 @@ for arg in "$@"; do
   esac
 done
 
-packages=(cmake ninja-build gcc g++ make pkg-config libeigen3-dev libhdf5-dev libtoml11-dev zlib1g-dev)
+packages=(cmake ninja-build gcc g++ make pkg-config libeigen3-dev libhdf5-dev libtoml11-dev nlohmann-json3-dev zlib1g-dev)
 if [[ $with_tests -eq 1 ]]; then
   # ParaView's Python (pvpython) checks the written frames; matplotlib/numpy draw the charts.
   packages+=(python3-paraview python3-matplotlib python3-numpy)
