@@ -178,158 +178,218 @@ class PairBuilder {
     return nk;
   }
 
+  /// What every block of one build shares: the table's arrays, the support and the minimum
+  /// image per axis (len = 0: not periodic), the sources and the selection switches.
+  struct Pass {
+    Index n = 0;  // targets
+    Index* t_j = nullptr;
+    Scalar* t_w = nullptr;
+    VecT* t_g = nullptr;
+    Index* row_begin = nullptr;
+    Index* row_end = nullptr;
+    Scalar r2max = 0;
+    std::array<Scalar, Dim> len{}, half{};
+    const VecT* src = nullptr;
+    bool same_set = false, sorted_sources = false, use_avx512 = false;
+  };
+
   template <bool Periodic, class Kernel>
   void build_impl(const CellGrid<Dim, Scalar>& grid, const Kernel& kernel, std::span<const VecT> sources,
                   std::span<const VecT> targets, bool same_set, bool sorted_sources, PairTable<Dim, Scalar>& t) {
     const Index n = static_cast<Index>(targets.size());
     const Index nblocks = (n + block - 1) / block;
     const auto nb = static_cast<std::size_t>(nblocks);
+    prepare_regions(n, nb, t);
+    Pass pass;
+    pass.n = n;
+    pass.t_j = t.list.indices.data();
+    pass.t_w = t.w.data();
+    pass.t_g = t.grad_w.data();
+    pass.row_begin = t.list.offsets.data();
+    pass.row_end = t.list.ends.data();
+    pass.r2max = grid.support() * grid.support();
+    const auto& dom = grid.domain();
+    // Minimum image per axis, as Domain::delta: len = 0 marks a non-periodic axis.
+    if constexpr (Periodic)
+      for (int a = 0; a < Dim; ++a)
+        if (dom.periodic[a]) {
+          pass.len[a] = dom.max[a] - dom.min[a];
+          pass.half[a] = Scalar(0.5) * pass.len[a];
+        }
+    pass.src = sources.data();
+    pass.same_set = same_set;
+    pass.sorted_sources = sorted_sources;
+    pass.use_avx512 = simd && detail::cpu_has_avx512();
+    // Blocks differ in cost (dense and sparse regions): hand them out dynamically. Each block
+    // writes only its own region and buffer, so the table does not depend on the schedule.
+    parallel_for_dynamic(nblocks, [&](Index bk) { build_block<Periodic>(grid, kernel, targets, pass, bk); });
+    append_overflow(n, nb, t);
+  }
+
+  /// Room for `slots` pairs in each of the table's arrays (never shrunk: the layout changes
+  /// from build to build; a caller's table may come in with arrays of different sizes).
+  static void fit(PairTable<Dim, Scalar>& t, std::size_t slots) {
+    if (t.list.indices.size() < slots) t.list.indices.resize(slots);
+    if (t.w.size() < slots) t.w.resize(slots);
+    if (t.grad_w.size() < slots) t.grad_w.resize(slots);
+  }
+
+  /// The regions: block bk owns the slots [base_[bk], base_[bk] + room_[bk]) of the table.
+  /// A different block count (another target set) starts without regions: every row goes to
+  /// the buffers on this build, which packs the table.
+  void prepare_regions(Index n, std::size_t nb, PairTable<Dim, Scalar>& t) {
     if (blocks_.size() < nb) blocks_.resize(nb);
-    // The regions: block bk owns the slots [base_[bk], base_[bk] + room_[bk]) of the table.
-    // A different block count (another target set) starts without regions: every row goes to
-    // the buffers on this build, which packs the table.
     if (room_.size() != nb) room_.assign(nb, 0);
     base_.resize(nb + 1);
     base_[0] = 0;
     for (std::size_t bk = 0; bk < nb; ++bk) base_[bk + 1] = base_[bk] + room_[bk];
-    // Room for `slots` pairs in each of the table's arrays (never shrunk: the layout changes
-    // from build to build; a caller's table may come in with arrays of different sizes).
-    auto fit = [&t](std::size_t slots) {
-      if (t.list.indices.size() < slots) t.list.indices.resize(slots);
-      if (t.w.size() < slots) t.w.resize(slots);
-      if (t.grad_w.size() < slots) t.grad_w.resize(slots);
-    };
-    fit(base_[nb]);
+    fit(t, base_[nb]);
     t.list.offsets.resize(static_cast<std::size_t>(n) + 1);
     t.list.ends.resize(static_cast<std::size_t>(n));
-    Index* const t_j = t.list.indices.data();
-    Scalar* const t_w = t.w.data();
-    VecT* const t_g = t.grad_w.data();
-    Index* const row_begin = t.list.offsets.data();
-    Index* const row_end = t.list.ends.data();
-    const Scalar r2max = grid.support() * grid.support();
-    const auto& dom = grid.domain();
-    // Minimum image per axis, as Domain::delta: len = 0 marks a non-periodic axis.
-    std::array<Scalar, Dim> len{}, half{};
-    if constexpr (Periodic)
-      for (int a = 0; a < Dim; ++a)
-        if (dom.periodic[a]) {
-          len[a] = dom.max[a] - dom.min[a];
-          half[a] = Scalar(0.5) * len[a];
-        }
-    const VecT* src = sources.data();
-    [[maybe_unused]] const bool use_avx512 = simd && detail::cpu_has_avx512();
+  }
 
-    // Blocks differ in cost (dense and sparse regions): hand them out dynamically. Each block
-    // writes only its own region and buffer, so the table does not depend on the schedule.
-    parallel_for_dynamic(nblocks, [&](Index bk) {
-      Buffer& buf = blocks_[static_cast<std::size_t>(bk)];
-      buf.size = 0;
-      const Index end = std::min(n, (bk + 1) * block);
-      const std::size_t base = base_[static_cast<std::size_t>(bk)], room = room_[static_cast<std::size_t>(bk)];
-      std::size_t used = 0;
-      buf.overflow_from = end;
-      typename CellGrid<Dim, Scalar>::Coord last{};
-      typename CellGrid<Dim, Scalar>::Stencil stencil;
-      bool have = false;
-      Index nc = 0;
-      for (Index i = bk * block; i < end; ++i) {
-        const VecT xi = targets[static_cast<std::size_t>(i)];
-        const auto c = grid.coord(xi);
-        if (!have || c != last) {  // targets in cell order share their candidates
-          grid.neighbor_cells(c, stencil);  // empty at once where the grid marked it so
-          last = c;
-          have = true;
-          nc = 0;
-          grid.for_each_cell_range(stencil, [&](const Index* p, const Index* e) {
-            buf.reserve_candidates(static_cast<std::size_t>(nc + (e - p)));
-            for (; p != e; ++p, ++nc) {
-              const VecT& xj = src[*p];
-              for (int a = 0; a < Dim; ++a) buf.cx[static_cast<std::size_t>(a)][static_cast<std::size_t>(nc)] = xj[a];
-              buf.cj[static_cast<std::size_t>(nc)] = *p;
-            }
-          });
-        }
-        Index nk = 0;
-        // Where the row goes: the block's region, or (once the block overflowed) its buffer.
-        std::size_t at = buf.overflow_from == end ? base + used : buf.size;
-        if (nc > 0) {
-          // Squared distances to every candidate and the ones inside the support (same arithmetic
-          // as Domain::delta and the reference builders: d = x_i - x_j per axis, minimum image).
-          // The survivors' indices, r^2 and offsets go to sj, rr and sd.
-          const Index* cj = buf.cj.data();
-          const Scalar* cxs[Dim];
-          for (int a = 0; a < Dim; ++a) cxs[a] = buf.cx[static_cast<std::size_t>(a)].data();
-          Index* sj = buf.sj.data();
-          Scalar* rr = buf.r2s.data();
-          Scalar* sd[Dim];
-          for (int a = 0; a < Dim; ++a) sd[a] = buf.sd[static_cast<std::size_t>(a)].data();
-          nk = -1;
-#if UNISPH_HAVE_AVX512_SELECT
-          if constexpr (Dim == 3 && std::is_same_v<Scalar, float> && !Periodic)
-            if (use_avx512)
-              nk = detail::select_survivors_avx512(cxs[0], cxs[1], cxs[2], cj, nc, xi[0], xi[1], xi[2], r2max,
-                                                   same_set ? i : Index(-1), sj, rr, sd[0], sd[1], sd[2]);
-#endif
-          if (nk < 0) {
-            nk = select_portable<Periodic>(xi, cxs, cj, nc, r2max, same_set ? i : Index(-1), len, half, buf);
-            const Scalar* r2 = buf.r2.data();
-            const Index* keep = buf.keep.data();
-            for (Index m = 0; m < nk; ++m) {
-              const Index k = keep[m];
-              sj[m] = cj[k];
-              rr[m] = r2[k];
-              for (int a = 0; a < Dim; ++a) {
-                Scalar d = xi[a] - cxs[a][k];
-                if constexpr (Periodic) d = wrap_axis(d, len[a], half[a]);
-                sd[a][m] = d;
-              }
-            }
-          }
-          Index* out_j;
-          Scalar* out_w;
-          VecT* out_g;
-          if (buf.overflow_from == end && used + static_cast<std::size_t>(nk) <= room) {
-            out_j = t_j + at;
-            out_w = t_w + at;
-            out_g = t_g + at;
-            used += static_cast<std::size_t>(nk);
-          } else {  // this row and the block's later rows go to the buffer
-            if (buf.overflow_from == end) buf.overflow_from = i;
-            buf.reserve_rows(static_cast<std::size_t>(nk));
-            at = buf.size;
-            out_j = buf.j.data() + at;
-            out_w = buf.w.data() + at;
-            out_g = buf.g.data() + at;
-            buf.size += static_cast<std::size_t>(nk);
-          }
-          // The kernel in a loop of its own (vectorisable: no indirection), over whole vectors
-          // of 16 (padding lanes get r^2 = 0; their results are not used), so no scalar
-          // remainder loop; then the offsets scaled by dW/dr / r.
-          Scalar* f = buf.f.data();
-          Scalar* ws = buf.ws.data();
-          const Index padded = (nk + 15) & ~Index(15);
-          for (Index m = nk; m < padded; ++m) rr[m] = Scalar(0);
-          kernel.evaluate(rr, ws, f, padded);
-          for (Index m = 0; m < nk; ++m) {  // (plain loops: a memmove call costs more for ~30 pairs)
-            out_j[m] = sj[m];
-            out_w[m] = ws[m];
-          }
-          for (Index m = 0; m < nk; ++m)
-            for (int a = 0; a < Dim; ++a) out_g[m][a] = sd[a][m] * f[m];
-          if (!sorted_sources) sort_row(out_j, out_w, out_g, nk);
-        }
-        row_begin[i] = static_cast<Index>(at);  // (a buffer offset for now where i >= overflow_from)
-        row_end[i] = static_cast<Index>(at) + nk;
+  /// The rows of block bk: targets in cell order share their candidates (gathered once per
+  /// cell), then each target selects its survivors and emits its row.
+  template <bool Periodic, class Kernel>
+  void build_block(const CellGrid<Dim, Scalar>& grid, const Kernel& kernel, std::span<const VecT> targets,
+                   const Pass& pass, Index bk) {
+    Buffer& buf = blocks_[static_cast<std::size_t>(bk)];
+    buf.size = 0;
+    const Index end = std::min(pass.n, (bk + 1) * block);
+    const std::size_t base = base_[static_cast<std::size_t>(bk)], room = room_[static_cast<std::size_t>(bk)];
+    std::size_t used = 0;
+    buf.overflow_from = end;
+    typename CellGrid<Dim, Scalar>::Coord last{};
+    typename CellGrid<Dim, Scalar>::Stencil stencil;
+    bool have = false;
+    Index nc = 0;
+    for (Index i = bk * block; i < end; ++i) {
+      const VecT xi = targets[static_cast<std::size_t>(i)];
+      const auto c = grid.coord(xi);
+      if (!have || c != last) {  // targets in cell order share their candidates
+        nc = gather(grid, pass.src, c, stencil, buf);
+        last = c;
+        have = true;
       }
-      buf.in_place = used;
+      Index nk = 0;
+      // Where the row goes: the block's region, or (once the block overflowed) its buffer.
+      std::size_t at = buf.overflow_from == end ? base + used : buf.size;
+      if (nc > 0) {
+        nk = select<Periodic>(xi, nc, pass.same_set ? i : Index(-1), pass, buf);
+        at = emit(kernel, pass, buf, i, end, nk, base, room, used);
+      }
+      pass.row_begin[i] = static_cast<Index>(at);  // (a buffer offset for now where i >= overflow_from)
+      pass.row_end[i] = static_cast<Index>(at) + nk;
+    }
+    buf.in_place = used;
+  }
+
+  /// The candidate set of cell c: the positions (per axis, to cx) and indices (to cj) of every
+  /// source in the cells around it (an empty stencil at once where the grid marked it so).
+  static Index gather(const CellGrid<Dim, Scalar>& grid, const VecT* src, const typename CellGrid<Dim, Scalar>::Coord& c,
+                      typename CellGrid<Dim, Scalar>::Stencil& stencil, Buffer& buf) {
+    grid.neighbor_cells(c, stencil);
+    Index nc = 0;
+    grid.for_each_cell_range(stencil, [&](const Index* p, const Index* e) {
+      buf.reserve_candidates(static_cast<std::size_t>(nc + (e - p)));
+      for (; p != e; ++p, ++nc) {
+        const VecT& xj = src[*p];
+        for (int a = 0; a < Dim; ++a) buf.cx[static_cast<std::size_t>(a)][static_cast<std::size_t>(nc)] = xj[a];
+        buf.cj[static_cast<std::size_t>(nc)] = *p;
+      }
     });
-    // The overflowing blocks' rows, appended after the regions in block order.
+    return nc;
+  }
+
+  /// Squared distances to every candidate and the ones inside the support (same arithmetic as
+  /// Domain::delta and the reference builders: d = x_i - x_j per axis, minimum image). The
+  /// survivors' indices, r^2 and offsets go to buf.sj, buf.r2s and buf.sd; returns how many.
+  template <bool Periodic>
+  static Index select(const VecT& xi, Index nc, Index self, const Pass& pass, Buffer& buf) {
+    const Index* cj = buf.cj.data();
+    const Scalar* cxs[Dim];
+    for (int a = 0; a < Dim; ++a) cxs[a] = buf.cx[static_cast<std::size_t>(a)].data();
+    Index* sj = buf.sj.data();
+    Scalar* rr = buf.r2s.data();
+    Scalar* sd[Dim];
+    for (int a = 0; a < Dim; ++a) sd[a] = buf.sd[static_cast<std::size_t>(a)].data();
+#if UNISPH_HAVE_AVX512_SELECT
+    if constexpr (Dim == 3 && std::is_same_v<Scalar, float> && !Periodic)
+      if (pass.use_avx512)
+        return detail::select_survivors_avx512(cxs[0], cxs[1], cxs[2], cj, nc, xi[0], xi[1], xi[2], pass.r2max, self,
+                                               sj, rr, sd[0], sd[1], sd[2]);
+#endif
+    const Index nk = select_portable<Periodic>(xi, cxs, cj, nc, pass.r2max, self, pass.len, pass.half, buf);
+    const Scalar* r2 = buf.r2.data();
+    const Index* keep = buf.keep.data();
+    for (Index m = 0; m < nk; ++m) {
+      const Index k = keep[m];
+      sj[m] = cj[k];
+      rr[m] = r2[k];
+      for (int a = 0; a < Dim; ++a) {
+        Scalar d = xi[a] - cxs[a][k];
+        if constexpr (Periodic) d = wrap_axis(d, pass.len[a], pass.half[a]);
+        sd[a][m] = d;
+      }
+    }
+    return nk;
+  }
+
+  /// Writes target i's nk survivors as a row: into the block's region while it has room
+  /// (`used` of `room` slots from `base`), else (this row and the block's later rows) into the
+  /// block's buffer. Returns where the row begins (a buffer offset once overflowed).
+  template <class Kernel>
+  static std::size_t emit(const Kernel& kernel, const Pass& pass, Buffer& buf, Index i, Index end, Index nk,
+                          std::size_t base, std::size_t room, std::size_t& used) {
+    Index* out_j;
+    Scalar* out_w;
+    VecT* out_g;
+    std::size_t at;
+    if (buf.overflow_from == end && used + static_cast<std::size_t>(nk) <= room) {
+      at = base + used;
+      out_j = pass.t_j + at;
+      out_w = pass.t_w + at;
+      out_g = pass.t_g + at;
+      used += static_cast<std::size_t>(nk);
+    } else {
+      if (buf.overflow_from == end) buf.overflow_from = i;
+      buf.reserve_rows(static_cast<std::size_t>(nk));
+      at = buf.size;
+      out_j = buf.j.data() + at;
+      out_w = buf.w.data() + at;
+      out_g = buf.g.data() + at;
+      buf.size += static_cast<std::size_t>(nk);
+    }
+    // The kernel in a loop of its own (vectorisable: no indirection), over whole vectors of 16
+    // (padding lanes get r^2 = 0; their results are not used), so no scalar remainder loop;
+    // then the offsets scaled by dW/dr / r.
+    const Index* sj = buf.sj.data();
+    Scalar* rr = buf.r2s.data();
+    Scalar* f = buf.f.data();
+    Scalar* ws = buf.ws.data();
+    const Index padded = (nk + 15) & ~Index(15);
+    for (Index m = nk; m < padded; ++m) rr[m] = Scalar(0);
+    kernel.evaluate(rr, ws, f, padded);
+    for (Index m = 0; m < nk; ++m) {  // (plain loops: a memmove call costs more for ~30 pairs)
+      out_j[m] = sj[m];
+      out_w[m] = ws[m];
+    }
+    const Scalar* sd[Dim];
+    for (int a = 0; a < Dim; ++a) sd[a] = buf.sd[static_cast<std::size_t>(a)].data();
+    for (Index m = 0; m < nk; ++m)
+      for (int a = 0; a < Dim; ++a) out_g[m][a] = sd[a][m] * f[m];
+    if (!pass.sorted_sources) sort_row(out_j, out_w, out_g, nk);
+    return at;
+  }
+
+  /// The overflowing blocks' rows, appended after the regions in block order; then the next
+  /// build's regions (this build's pairs of each block, an eighth more and 64) and the totals.
+  void append_overflow(Index n, std::size_t nb, PairTable<Dim, Scalar>& t) {
     std::size_t extent = base_[nb], over = 0, pairs = 0;
     for (std::size_t bk = 0; bk < nb; ++bk) over += blocks_[bk].size;
     overflowed_ = over;
     if (over > 0) {
-      fit(extent + over);
+      fit(t, extent + over);
       for (std::size_t bk = 0; bk < nb; ++bk) {
         const Buffer& buf = blocks_[bk];
         if (buf.size == 0) continue;
@@ -344,7 +404,6 @@ class PairBuilder {
         extent += buf.size;
       }
     }
-    // Next build's regions: this build's pairs of each block, an eighth more and 64.
     for (std::size_t bk = 0; bk < nb; ++bk) {
       const std::size_t block_pairs = blocks_[bk].in_place + blocks_[bk].size;
       pairs += block_pairs;
