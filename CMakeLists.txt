@@ -12,12 +12,54 @@ include(CMakePackageConfigHelpers)
 include(UnisphCompilerOptions)
 
 option(UNISPH_OPENMP "Parallelise loops with OpenMP (util/parallel.hpp)" ON)
-option(UNISPH_BUILD_TESTS "Build the tests and register them with CTest" ON)
-option(UNISPH_BUILD_BENCH "Build the benchmarks in bench/ (not tests)" ON)
-option(UNISPH_NATIVE "Compile the unisph targets with -march=native" OFF)
+# Tests and benchmarks are unisph's own business: off when unisph is a subproject.
+option(UNISPH_BUILD_TESTS "Build the tests and register them with CTest" ${PROJECT_IS_TOP_LEVEL})
+option(UNISPH_BUILD_BENCH "Build the benchmarks in bench/ (not tests)" ${PROJECT_IS_TOP_LEVEL})
+option(UNISPH_NATIVE "Deprecated: the same as UNISPH_SIMD=NATIVE" OFF)
+
+# The instruction set of unisph's own targets (library, CLI, examples, tests, benchmarks); never
+# part of the exported interface, so a consumer of the install compiles with its own flags.
+#   AUTO    the widest level this machine runs: AVX512, else AVX2 (+FMA), else NONE
+#   NONE    the compiler's default target (generic x86-64): portable binaries
+#   AVX2    -mavx2 -mfma           AVX512  AVX2 + -mavx512f/cd/vl/dq/bw
+#   NATIVE  -march=native (everything this machine has, tuned for it)
+# AUTO is the default of a top-level build; as a subproject unisph follows the parent (NONE).
+if(PROJECT_IS_TOP_LEVEL)
+  set(UNISPH_SIMD_DEFAULT AUTO)
+else()
+  set(UNISPH_SIMD_DEFAULT NONE)
+endif()
+set(UNISPH_SIMD "${UNISPH_SIMD_DEFAULT}" CACHE STRING "SIMD level of unisph's targets: AUTO NONE AVX2 AVX512 NATIVE")
+set_property(CACHE UNISPH_SIMD PROPERTY STRINGS AUTO NONE AVX2 AVX512 NATIVE)
+string(TOUPPER "${UNISPH_SIMD}" UNISPH_SIMD_CHOICE)
+if(UNISPH_NATIVE)
+  set(UNISPH_SIMD_CHOICE NATIVE)
+endif()
+if(NOT UNISPH_SIMD_CHOICE MATCHES "^(AUTO|NONE|AVX2|AVX512|NATIVE)$")
+  message(FATAL_ERROR "UNISPH_SIMD=${UNISPH_SIMD}: expected AUTO, NONE, AVX2, AVX512 or NATIVE")
+endif()
+if(UNISPH_SIMD_CHOICE STREQUAL "AUTO")
+  unisph_detect_simd(UNISPH_SIMD_CHOICE)
+  set(UNISPH_SIMD_HOW "AUTO, detected on this machine")
+else()
+  set(UNISPH_SIMD_HOW "UNISPH_SIMD=${UNISPH_SIMD}")
+endif()
+unisph_simd_flags(${UNISPH_SIMD_CHOICE} UNISPH_SIMD_FLAGS)
+list(JOIN UNISPH_SIMD_FLAGS " " UNISPH_SIMD_FLAGS_TEXT)
+if(NOT UNISPH_SIMD_FLAGS_TEXT)
+  set(UNISPH_SIMD_FLAGS_TEXT "no flags, the compiler's default target")
+endif()
+message(STATUS "unisph: SIMD ${UNISPH_SIMD_CHOICE} (${UNISPH_SIMD_HOW}): ${UNISPH_SIMD_FLAGS_TEXT}; "
+               "unisph's own targets only, not exported")
+if(UNISPH_SIMD_CHOICE STREQUAL "NATIVE")
+  set(UNISPH_NATIVE_VALUE 1)
+else()
+  set(UNISPH_NATIVE_VALUE 0)
+endif()
 
 get_property(UNISPH_MULTI_CONFIG GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
-if(NOT UNISPH_MULTI_CONFIG AND NOT CMAKE_BUILD_TYPE)
+if(PROJECT_IS_TOP_LEVEL AND NOT UNISPH_MULTI_CONFIG AND NOT CMAKE_BUILD_TYPE)
+  # Only for our own build: a parent project's (empty) build type is its own choice.
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
   message(STATUS "unisph: no CMAKE_BUILD_TYPE given, using Release")
 endif()
@@ -35,11 +77,6 @@ if(UNISPH_OPENMP)
   set(UNISPH_HAVE_OPENMP 1)
 else()
   set(UNISPH_HAVE_OPENMP 0)
-endif()
-if(UNISPH_NATIVE)
-  set(UNISPH_NATIVE_VALUE 1)
-else()
-  set(UNISPH_NATIVE_VALUE 0)
 endif()
 # Debian's libhdf5-dev has no CMake package; FindHDF5 reads the h5cc wrapper and defines
 # the imported target hdf5::hdf5 (the serial C library, /usr/include/hdf5/serial).
@@ -73,16 +110,20 @@ if(UNISPH_OPENMP)
   # Public: the headers carry the #pragma omp, so consumers compile and link with OpenMP.
   target_link_libraries(unisph PUBLIC OpenMP::OpenMP_CXX)
 endif()
-if(UNISPH_NATIVE)
-  # Public on purpose: Eigen's fixed-size vector alignment depends on the ISA flags, so every
-  # translation unit that shares unisph types must be compiled with the same -march.
-  target_compile_options(unisph PUBLIC -march=native)
-endif()
-# sqrt without errno: the kernel batch loops (kernel/*.hpp evaluate) vectorise only then; unisph
-# never reads errno from a math function. Public, since the kernels are templates in headers.
-target_compile_options(unisph PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+# The SIMD flags and -fno-math-errno are private (unisph_target_defaults): every type shared
+# with a consumer is DontAlign (core/types.hpp: Vec), so its layout does not depend on them.
+# (-fno-math-errno given here first as well, so the library's command line keeps its order.)
+target_compile_options(unisph PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 unisph_target_defaults(unisph)
 set_target_properties(unisph PROPERTIES EXPORT_NAME unisph POSITION_INDEPENDENT_CODE ON)
+
+# unisph::no_math_errno — opt-in for consumers: -fno-math-errno (GCC, Clang) on their own
+# translation units, so that the kernel loops unisph's headers inline there vectorise as in the
+# library. Not on by default: it changes every math call of the consumer's TU (no errno).
+add_library(unisph_no_math_errno INTERFACE)
+add_library(unisph::no_math_errno ALIAS unisph_no_math_errno)
+target_compile_options(unisph_no_math_errno INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+set_target_properties(unisph_no_math_errno PROPERTIES EXPORT_NAME no_math_errno)
 
 # ---------------------------------------------------------------------------------------
 # unisph::io — case parsing and writers; HDF5, zlib and toml11 stay private
@@ -129,7 +170,7 @@ endif()
 
 # ---------------------------------------------------------------------------------------
 # Tests and benchmarks
-if(UNISPH_BUILD_TESTS)
+if(UNISPH_BUILD_TESTS)  # (default ON only when unisph is the top-level project)
   enable_testing()
   add_subdirectory(tests)
 endif()
@@ -140,7 +181,7 @@ endif()
 # ---------------------------------------------------------------------------------------
 # Install + package config: find_package(unisph 0.1) from an install prefix
 set(UNISPH_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/unisph")
-install(TARGETS unisph unisph_io
+install(TARGETS unisph unisph_io unisph_no_math_errno
   EXPORT unisphTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -157,24 +198,34 @@ install(EXPORT unisphTargets
   NAMESPACE unisph::
   DESTINATION ${UNISPH_INSTALL_CMAKEDIR})
 
-# The library found at build time only seeds the consumer-side search (see the template).
+# The consumer side finds HDF5 on its own machine (see the template): only library names are
+# recorded here (the one found at build time first), no build-machine path.
 get_target_property(UNISPH_HDF5_C_LIBRARY hdf5::hdf5 IMPORTED_LOCATION)
+set(UNISPH_HDF5_LIBRARY_NAME "")
 if(UNISPH_HDF5_C_LIBRARY)
-  get_filename_component(UNISPH_HDF5_LIBRARY_HINT "${UNISPH_HDF5_C_LIBRARY}" DIRECTORY)
   get_filename_component(UNISPH_HDF5_LIBRARY_NAME "${UNISPH_HDF5_C_LIBRARY}" NAME_WE)
   string(REGEX REPLACE "^lib" "" UNISPH_HDF5_LIBRARY_NAME "${UNISPH_HDF5_LIBRARY_NAME}")
-else()
-  set(UNISPH_HDF5_LIBRARY_HINT "")
-  set(UNISPH_HDF5_LIBRARY_NAME "")
 endif()
-set(UNISPH_HDF5_LIBRARY_NAMES ${UNISPH_HDF5_LIBRARY_NAME} hdf5 hdf5_serial)
+set(UNISPH_HDF5_LIBRARY_NAMES ${UNISPH_HDF5_LIBRARY_NAME} hdf5_serial hdf5)
 list(REMOVE_DUPLICATES UNISPH_HDF5_LIBRARY_NAMES)
 list(JOIN UNISPH_HDF5_LIBRARY_NAMES " " UNISPH_HDF5_LIBRARY_NAMES)
+# Two copies of the config: the installed one, and the build tree's (whose exported unisph::io
+# also names toml11::toml11, a $<BUILD_INTERFACE> dependency, so that one finds toml11 too).
+set(UNISPH_CONFIG_BUILD_TREE 0)
+configure_package_config_file(cmake/unisphConfig.cmake.in
+  "${PROJECT_BINARY_DIR}/install-config/unisphConfig.cmake"
+  INSTALL_DESTINATION ${UNISPH_INSTALL_CMAKEDIR})
+set(UNISPH_CONFIG_BUILD_TREE 1)
 configure_package_config_file(cmake/unisphConfig.cmake.in
   "${PROJECT_BINARY_DIR}/unisphConfig.cmake"
-  INSTALL_DESTINATION ${UNISPH_INSTALL_CMAKEDIR})
+  INSTALL_DESTINATION "${PROJECT_BINARY_DIR}"
+  INSTALL_PREFIX "${PROJECT_BINARY_DIR}")
 write_basic_package_version_file("${PROJECT_BINARY_DIR}/unisphConfigVersion.cmake"
   VERSION ${PROJECT_VERSION}
   COMPATIBILITY SameMajorVersion)
-install(FILES "${PROJECT_BINARY_DIR}/unisphConfig.cmake" "${PROJECT_BINARY_DIR}/unisphConfigVersion.cmake"
+install(FILES "${PROJECT_BINARY_DIR}/install-config/unisphConfig.cmake" "${PROJECT_BINARY_DIR}/unisphConfigVersion.cmake"
   DESTINATION ${UNISPH_INSTALL_CMAKEDIR})
+
+# Build-tree export: find_package(unisph) with unisph_DIR=<this build dir> uses the libraries
+# of the build tree without installing (unisphConfig.cmake above includes the file beside it).
+export(EXPORT unisphTargets NAMESPACE unisph:: FILE "${PROJECT_BINARY_DIR}/unisphTargets.cmake")

@@ -1,5 +1,6 @@
-# Compiler settings shared by every unisph target (library, CLI, tests, benchmarks).
-# Settings go on targets, never through add_definitions / global flags.
+# Compiler settings shared by every unisph target (library, CLI, examples, tests, benchmarks).
+# Settings go on targets, never through add_definitions / global flags, and all of them are
+# PRIVATE: nothing here reaches a consumer of the install (or a parent project).
 include_guard(GLOBAL)
 
 # unisph_target_warnings(<target>): the house warning set, PRIVATE so consumers are unaffected.
@@ -11,7 +12,71 @@ function(unisph_target_warnings target)
   endif()
 endfunction()
 
-# unisph_target_defaults(<target>): C++20 without extensions plus the warnings.
+# unisph_simd_flags(<choice> <out-var>): the compiler flags of one UNISPH_SIMD level
+# (NONE: none, i.e. the compiler's default target, generic x86-64 for Debian's GCC).
+function(unisph_simd_flags choice out)
+  set(flags "")
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    if(choice STREQUAL "AVX2")
+      set(flags -mavx2 -mfma)
+    elseif(choice STREQUAL "AVX512")
+      set(flags -mavx512f -mavx512cd -mavx512vl -mavx512dq -mavx512bw -mavx2 -mfma)
+    elseif(choice STREQUAL "NATIVE")
+      set(flags -march=native)
+    endif()
+  elseif(MSVC)
+    if(choice STREQUAL "AVX2")
+      set(flags /arch:AVX2)
+    elseif(choice STREQUAL "AVX512" OR choice STREQUAL "NATIVE")
+      set(flags /arch:AVX512)
+    endif()
+  endif()
+  set(${out} "${flags}" PARENT_SCOPE)
+endfunction()
+
+# unisph_detect_simd(<out-var>): the widest of AVX512, AVX2 (with FMA) that both the compiler
+# targets and this machine runs (a probe compiled with the level's flags that asks the CPU,
+# __builtin_cpu_supports, which also checks that the OS saves the registers), else NONE.
+# Cross builds and compilers without the builtin get NONE.
+function(unisph_detect_simd out)
+  set(result NONE)
+  if(NOT CMAKE_CROSSCOMPILING AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang"
+     AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+    include(CheckCXXSourceRuns)
+    foreach(level AVX512 AVX2)
+      if(level STREQUAL "AVX512")
+        set(features avx512f avx512cd avx512vl avx512dq avx512bw avx2 fma)
+        set(body "__m512d v = _mm512_set1_pd(x); v = _mm512_fmadd_pd(v, v, v); return _mm512_reduce_add_pd(v) > 0 ? 0 : 1;")
+      else()
+        set(features avx2 fma)
+        set(body "__m256d v = _mm256_set1_pd(x); v = _mm256_fmadd_pd(v, v, v); double r[4]; _mm256_storeu_pd(r, v); return r[0] > 0 ? 0 : 1;")
+      endif()
+      set(checks "")
+      foreach(f IN LISTS features)
+        string(APPEND checks "  if (!__builtin_cpu_supports(\"${f}\")) return 1;\n")
+      endforeach()
+      unisph_simd_flags(${level} flags)
+      list(JOIN flags " " CMAKE_REQUIRED_FLAGS)
+      set(CMAKE_REQUIRED_QUIET ON)
+      # Two steps: ask the CPU first, then run the level's instructions (volatile input: not folded).
+      check_cxx_source_runs("#include <immintrin.h>
+int probe(double x) { ${body} }
+int main() {
+  __builtin_cpu_init();
+${checks}  volatile double x = 1.5;
+  return probe(x);
+}" UNISPH_SIMD_HOST_HAS_${level})
+      if(UNISPH_SIMD_HOST_HAS_${level})
+        set(result ${level})
+        break()
+      endif()
+    endforeach()
+  endif()
+  set(${out} ${result} PARENT_SCOPE)
+endfunction()
+
+# unisph_target_defaults(<target>): C++20 without extensions, the warnings, errno-free math and
+# the SIMD flags of UNISPH_SIMD (UNISPH_SIMD_FLAGS, set by the top CMakeLists.txt).
 function(unisph_target_defaults target)
   get_target_property(type ${target} TYPE)
   if(type STREQUAL "EXECUTABLE")
@@ -20,5 +85,12 @@ function(unisph_target_defaults target)
     target_compile_features(${target} PUBLIC cxx_std_20)
   endif()
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
+  # sqrt without errno: the kernel batch loops (kernel/*.hpp evaluate) vectorise only then; unisph
+  # never reads errno from a math function. Private: it changes the meaning of every math call
+  # in a translation unit, so a consumer opts in (unisph::no_math_errno), it is not imposed.
   unisph_target_warnings(${target})
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+  if(UNISPH_SIMD_FLAGS)
+    target_compile_options(${target} PRIVATE ${UNISPH_SIMD_FLAGS})
+  endif()
 endfunction()

@@ -3,6 +3,7 @@
 #   2. configure tests/install/consumer with CMAKE_PREFIX_PATH=<WORK_DIR>/prefix
 #   3. build it
 #   4. run its executables (they check config.hpp, a kernel value and the library version)
+#   5. the same against the build tree (unisph_DIR=<build>: the build-tree export)
 # Any failing step fails the test (FATAL_ERROR -> non-zero exit).
 cmake_minimum_required(VERSION 3.25)
 
@@ -40,49 +41,57 @@ if(NOT config_files)
   message(FATAL_ERROR "install test: no unisphConfig.cmake under ${prefix}")
 endif()
 
-# 2. Configure the consumer with the same generator, compiler and flags.
-set(configure_args
-  -S "${CONSUMER_SOURCE_DIR}" -B "${consumer_build}" -G "${GENERATOR}"
-  "-DCMAKE_PREFIX_PATH=${prefix}"
-  "-DCMAKE_BUILD_TYPE=${CONFIG}"
-  "-DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF"
-  "-DUNISPH_EXPECTED_PREFIX=${prefix}")
-if(GENERATOR_PLATFORM)
-  list(APPEND configure_args -A "${GENERATOR_PLATFORM}")
-endif()
-if(GENERATOR_TOOLSET)
-  list(APPEND configure_args -T "${GENERATOR_TOOLSET}")
-endif()
-if(MAKE_PROGRAM)
-  list(APPEND configure_args "-DCMAKE_MAKE_PROGRAM=${MAKE_PROGRAM}")
-endif()
-if(CXX_COMPILER)
-  list(APPEND configure_args "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
-endif()
-if(CXX_FLAGS)
-  list(APPEND configure_args "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}")
-endif()
-if(EXE_LINKER_FLAGS)
-  list(APPEND configure_args "-DCMAKE_EXE_LINKER_FLAGS=${EXE_LINKER_FLAGS}")
-endif()
-run_step("configuring the consumer" "${CMAKE_COMMAND}" ${configure_args})
-
-# 3. Build it.
-run_step("building the consumer" "${CMAKE_COMMAND}" --build "${consumer_build}" --config "${CONFIG}")
-
-# 4. Run it.
-foreach(exe consumer consumer_io)
-  set(path "")
-  foreach(candidate "${consumer_build}/${exe}" "${consumer_build}/${CONFIG}/${exe}"
-                    "${consumer_build}/${exe}.exe" "${consumer_build}/${CONFIG}/${exe}.exe")
-    if(EXISTS "${candidate}")
-      set(path "${candidate}")
-      break()
-    endif()
-  endforeach()
-  if(NOT path)
-    message(FATAL_ERROR "install test: the consumer build produced no ${exe} executable")
+# 2.-4. Configure the consumer with the same generator, compiler and flags, build and run it.
+function(check_consumer label consumer_build)  # ARGN: how to find unisph
+  set(configure_args
+    -S "${CONSUMER_SOURCE_DIR}" -B "${consumer_build}" -G "${GENERATOR}"
+    "-DCMAKE_BUILD_TYPE=${CONFIG}"
+    "-DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF"
+    ${ARGN})
+  if(GENERATOR_PLATFORM)
+    list(APPEND configure_args -A "${GENERATOR_PLATFORM}")
   endif()
-  run_step("running ${exe}" "${path}" "${EXPECTED_VERSION}")
-endforeach()
+  if(GENERATOR_TOOLSET)
+    list(APPEND configure_args -T "${GENERATOR_TOOLSET}")
+  endif()
+  if(MAKE_PROGRAM)
+    list(APPEND configure_args "-DCMAKE_MAKE_PROGRAM=${MAKE_PROGRAM}")
+  endif()
+  if(CXX_COMPILER)
+    list(APPEND configure_args "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
+  endif()
+  if(CXX_FLAGS)
+    list(APPEND configure_args "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}")
+  endif()
+  if(EXE_LINKER_FLAGS)
+    list(APPEND configure_args "-DCMAKE_EXE_LINKER_FLAGS=${EXE_LINKER_FLAGS}")
+  endif()
+  run_step("configuring the consumer (${label})" "${CMAKE_COMMAND}" ${configure_args})
+  run_step("building the consumer (${label})" "${CMAKE_COMMAND}" --build "${consumer_build}" --config "${CONFIG}")
+  foreach(exe consumer consumer_io)
+    set(path "")
+    foreach(candidate "${consumer_build}/${exe}" "${consumer_build}/${CONFIG}/${exe}"
+                      "${consumer_build}/${exe}.exe" "${consumer_build}/${CONFIG}/${exe}.exe")
+      if(EXISTS "${candidate}")
+        set(path "${candidate}")
+        break()
+      endif()
+    endforeach()
+    if(NOT path)
+      message(FATAL_ERROR "install test: the consumer build (${label}) produced no ${exe} executable")
+    endif()
+    run_step("running ${exe} (${label})" "${path}" "${EXPECTED_VERSION}")
+  endforeach()
+endfunction()
+
+check_consumer("install" "${consumer_build}"
+  "-DCMAKE_PREFIX_PATH=${prefix}" "-DUNISPH_EXPECTED_PREFIX=${prefix}")
 message(STATUS "install test: find_package(unisph) from ${prefix} works")
+
+# 5. The build tree's export, without installing.
+if(NOT EXISTS "${UNISPH_BUILD_DIR}/unisphConfig.cmake" OR NOT EXISTS "${UNISPH_BUILD_DIR}/unisphTargets.cmake")
+  message(FATAL_ERROR "install test: ${UNISPH_BUILD_DIR} has no build-tree unisphConfig.cmake / unisphTargets.cmake")
+endif()
+check_consumer("build tree" "${WORK_DIR}/consumer-build-tree"
+  "-Dunisph_DIR=${UNISPH_BUILD_DIR}" "-DUNISPH_EXPECTED_PREFIX=${UNISPH_BUILD_DIR}")
+message(STATUS "install test: find_package(unisph) from the build tree ${UNISPH_BUILD_DIR} works")

@@ -15,6 +15,25 @@ if(UNISPH_EXPECTED_PREFIX)
 endif()
 message(STATUS "consumer: unisph ${unisph_VERSION} from ${unisph_DIR}")
 
+# The exported targets must not impose unisph's build flags (its SIMD level, -fno-math-errno)
+# on this project: those stay inside the library; -fno-math-errno is the opt-in target's.
+foreach(tgt unisph::unisph unisph::io)
+  get_target_property(opts ${tgt} INTERFACE_COMPILE_OPTIONS)
+  if(opts AND opts MATCHES "(^|;|:)(-march=|-mavx|-mfma|/arch:|-fno-math-errno)")
+    message(FATAL_ERROR "${tgt} exports build flags to consumers: ${opts}")
+  endif()
+endforeach()
+if(NOT TARGET unisph::no_math_errno)
+  message(FATAL_ERROR "unisph::no_math_errno is missing from the package")
+endif()
+get_target_property(opts unisph::no_math_errno INTERFACE_COMPILE_OPTIONS)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND NOT opts MATCHES "-fno-math-errno")
+  message(FATAL_ERROR "unisph::no_math_errno carries ${opts}, not -fno-math-errno")
+endif()
+
+# Built with this project's flags (generic x86-64 unless CMAKE_CXX_FLAGS says otherwise) against
+# a library that may be built for AVX2 or AVX-512: unisph's shared types are DontAlign, so their
+# layout is the same in both.
 add_executable(consumer main.cpp)
 target_link_libraries(consumer unisph::unisph)
 

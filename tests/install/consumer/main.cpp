@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "consumer: installed version %s, expected %s\n", UNISPH_VERSION_STRING, argv[1]);
     return 1;
   }
-  std::printf("consumer: unisph %s (%s, OpenMP %d), w(0) = %g, support = %g: ok\n",
-              unisph::version_string(), UNISPH_BUILD_TYPE, UNISPH_HAVE_OPENMP, w0, k.support());
+  std::printf("consumer: unisph %s (%s, OpenMP %d, library SIMD %s), w(0) = %g, support = %g: ok\n",
+              unisph::version_string(), UNISPH_BUILD_TYPE, UNISPH_HAVE_OPENMP, UNISPH_SIMD_LEVEL, w0, k.support());
   return 0;
 }
