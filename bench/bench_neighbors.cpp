@@ -90,7 +90,9 @@ Row measure(long target_n, int reps, double h_over_dx) {
     });
     if (tp.list.indices != tb.list.indices || tp.w != tb.w)
       std::fprintf(stderr, "error: N = %d: the AVX-512 and portable selections differ\n", n);
-    if (tb.list.offsets != t.list.offsets || tb.list.indices != t.list.indices)
+    // PairBuilder's table is blocked (gaps between blocks): compare its packed copy.
+    const PairTable<3, Scalar> tb_packed = packed(tb);
+    if (tb_packed.list.offsets != t.list.offsets || tb_packed.list.indices != t.list.indices)
       std::fprintf(stderr, "error: N = %d: PairBuilder (%d pairs) and build_neighbor_list (%d) differ\n", n, tb.nnz(), t.nnz());
   }
   return row;
