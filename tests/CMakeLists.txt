@@ -1,12 +1,13 @@
 # Tests: CTest labels unit, validation, stability, install (design.md, "Build, test, package").
 include(UnisphTesting)
 
-# The harness of tests/support/check.hpp; its main() runs every TEST_CASE.
+# The harness of tests/support/check.hpp; its main() runs every TEST_CASE, or the one named.
 add_library(unisph_test_support STATIC support/check_main.cpp)
 target_include_directories(unisph_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/support")
 unisph_target_defaults(unisph_test_support)
 
-# Unit tests: tests/unit/test_<stem>.cpp -> executable test_<stem>, CTest name unit.<stem>.
+# Unit tests: tests/unit/test_<stem>.cpp -> executable test_<stem>; each of its TEST_CASEs is
+# the CTest test unit.<stem>.<case> (registered from the binary's --list, unisph_add_test).
 file(GLOB UNISPH_UNIT_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp")
 foreach(source IN LISTS UNISPH_UNIT_TEST_SOURCES)
   get_filename_component(stem "${source}" NAME_WE)

@@ -2,7 +2,10 @@
 # test per class, checking the exit code and the message (expect.sh). Runs: end to end on CI
 # cases, checked by check_run.py. Runs use one OpenMP thread each: ctest runs two tests at
 # once, and two processes spinning two threads each on two cores run 10-20x slower.
-if(NOT TARGET unisph_cli)
+# Without the CLI or Python the suite is not registered; the failing test cli.missing_tools
+# says what is missing instead (cmake/UnisphTesting.cmake).
+unisph_require_tools(cli have_tools CLI PYTHON)
+if(NOT have_tools)
   return()
 endif()
 

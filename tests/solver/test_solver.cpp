@@ -336,6 +336,13 @@ TEST_CASE("two_solvers_one_process") {
 }
 
 TEST_CASE("threads_identical") {
+  // Without OpenMP (or where 2 threads cannot be had) both runs would take one thread: skip
+  // rather than compare a run with itself.
+  const int saved = max_threads();
+  set_num_threads(2);
+  const int got = max_threads();
+  set_num_threads(saved);
+  if (got != 2) SKIP("2 threads requested, " << got << " available (built without OpenMP?): nothing to compare");
   auto run = [](int threads) {
     set_num_threads(threads);
     Solver2 s(dam_break_scene(0.03), base_config(Method::dfsph));

@@ -3,7 +3,10 @@
 # where the method should be robust. The full sweeps are bench/study_stability.py. One OpenMP
 # thread per run: ctest runs tests side by side, and two processes spinning two threads each on
 # two cores run 10-20x slower. The checks time nothing.
-if(NOT TARGET unisph_cli OR NOT UNISPH_PYTHON)
+# Without the CLI or Python the suite is not registered; the failing test stability.missing_tools
+# says what is missing instead (cmake/UnisphTesting.cmake).
+unisph_require_tools(stability have_tools CLI PYTHON)
+if(NOT have_tools)
   return()
 endif()
 

@@ -1,8 +1,13 @@
 #pragma once
 /// A minimal test harness (CTest runs the executables; no GoogleTest by design).
-/// TEST_CASE(name) { CHECK(...); CHECK_NEAR(a, b, tol); CHECK_THROWS(expr, Type); }
+/// TEST_CASE(name) { CHECK(...); CHECK_NEAR(a, b, tol); CHECK_THROWS(expr, Type); SKIP(why); }
 /// Each test executable links unisph_test_support, whose main runs every case (or the ones
-/// named on the command line) and prints "N passed, N failed".
+/// named on the command line) and prints "N passed, N failed, N skipped"; `--list` prints the
+/// case names, one per line, which CMake reads at build time to register one CTest test per
+/// case (unisph_discover_cases in cmake/UnisphTesting.cmake).
+/// Exit code: 1 if a case failed, else skip_return_code (77, CTest's SKIP_RETURN_CODE of every
+/// registered case) if a case was skipped, else 0. A case that cannot check what it is for on
+/// this machine (no AVX-512, no OpenMP) calls SKIP: CTest reports it "Skipped", never "Passed".
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -10,6 +15,14 @@
 #include <vector>
 
 namespace unisph::test {
+
+/// The exit code of a run in which a case skipped and none failed (CTest's SKIP_RETURN_CODE).
+inline constexpr int skip_return_code = 77;
+
+/// Thrown by SKIP(why): the case stops and counts as skipped (unless it already failed).
+struct Skipped {
+  std::string why;
+};
 
 struct Case {
   const char* name;
@@ -31,6 +44,13 @@ struct Registrar {
   static ::unisph::test::Registrar UNISPH_TEST_CAT(unisph_test_reg_, __LINE__)(               \
       name, &UNISPH_TEST_CAT(unisph_test_fn_, __LINE__));                                      \
   static void UNISPH_TEST_CAT(unisph_test_fn_, __LINE__)()
+
+#define SKIP(why)                                                                              \
+  do {                                                                                         \
+    std::ostringstream unisph_os_;                                                             \
+    unisph_os_ << why;                                                                         \
+    throw ::unisph::test::Skipped{unisph_os_.str()};                                           \
+  } while (0)
 
 #define CHECK(cond)                                                                            \
   do {                                                                                         \

@@ -1,5 +1,7 @@
 // Determinism (design.md, principle 5): parallel_for / parallel_reduce and the operators built
 // on them give bitwise identical results for 1, 2 and 3 threads (memcmp of the outputs).
+// Without OpenMP every run has one thread: the thread-count comparisons SKIP (CTest: "Skipped")
+// instead of comparing one thread with itself; the summation order is still checked.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -229,6 +231,13 @@ void check_operators(int n_side, double h_over_dx) {
   }
 }
 
+/// SKIPs the calling case when the build has no OpenMP (there is only one thread to compare).
+void require_threads() {
+#if !defined(_OPENMP)
+  SKIP("built without OpenMP: one thread only, nothing to compare");
+#endif
+}
+
 }  // namespace
 
 TEST_CASE("thread count is set and used") {
@@ -256,9 +265,13 @@ TEST_CASE("parallel_sum is bitwise independent of the thread count") {
   check_sum<float>();
 }
 
-TEST_CASE("parallel_for, parallel_max, parallel_reduce are thread-count independent") { check_reduce_and_for(); }
+TEST_CASE("parallel_for, parallel_max, parallel_reduce are thread-count independent") {
+  require_threads();
+  check_reduce_and_for();
+}
 
 TEST_CASE("operators are bitwise independent of the thread count") {
+  require_threads();
 #ifdef NDEBUG
   const int side2 = 50, side3 = 13;  // 2500 and 2197 fluid particles, plus walls
 #else

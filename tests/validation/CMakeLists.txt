@@ -3,7 +3,10 @@
 # files and compares them with the analytic solution or the experiment (data/). Each run uses
 # one OpenMP thread: ctest -j2 runs two at once on two cores.
 # The full resolutions are run by scripts/validate-full.sh, which writes docs/validation.md.
-if(NOT TARGET unisph_cli OR NOT UNISPH_PYTHON)
+# Without the CLI or Python the suite is not registered; the failing test validation.missing_tools
+# says what is missing instead (cmake/UnisphTesting.cmake).
+unisph_require_tools(validation have_tools CLI PYTHON)
+if(NOT have_tools)
   return()
 endif()
 
