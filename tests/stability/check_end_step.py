@@ -1,16 +1,22 @@
-"""stability.end_step: a short last step (the run loop shortens the last step so that it lands
-on time.end) must not kick the fluid.
+"""stability.end_step: the run reaches time.end without an arbitrarily short last step, and the
+last steps do not kick the fluid.
 
 Density invariance corrects the accumulated density error within one step, so its pressure grows
 like (rho0 - rho) / dt^2 and the velocity change like (rho0 - rho) / dt: a step far shorter than
-the CFL step turns a 0.1 % density error into a velocity kick. The check runs the 2D dam break
-(cases/stability_dam_break_2d.toml, dx = 0.05) to 0.45 s, then reruns it to the time of one of
-its steps plus 1e-5 s (runs are deterministic, so the rerun repeats those steps and adds one of
-1e-5 s), for iisph, dfsph and iisph-ric (alpha 0.2). Asserted for the rerun:
-  - the run completes and reports consistently (when the run loop does not shorten the last
-    step, dt >= 1e-4 s, there is no short step and the kick checks are skipped with a note);
-  - the fluid is not kicked: max speed after the last step <= 1.1 x the max speed before it
-    + g dt (steps.csv max_speed);
+the CFL step turns a 0.1 % density error into a velocity kick. So the run loop does not cap the
+last step at the time left; a step with less than two CFL steps left takes half of what is left
+(IncompressibleSolver::step(max_dt), docs/method.md §1 step 3). The check runs the 2D dam break
+(cases/stability_dam_break_2d.toml, dx = 0.05) to 0.45 s, then reruns it to the time t_k of one of
+its steps (~10 before its end) plus 1e-5 s, for iisph, dfsph and iisph-ric (alpha 0.2). Runs are
+deterministic, so the rerun repeats the reference's steps up to the one before t_k; capping the
+last step at the time left would then give a step of 1e-5 s. Asserted for the rerun:
+  - the run completes, reports consistently and ends on t_k + 1e-5 s;
+  - its steps are the reference's (same t and dt) up to at most 3 steps before t_k, and at most
+    4 steps follow (each step that has less than two CFL steps left takes half of what is left);
+  - each of those last steps is at least 0.4 x the reference's smallest CFL step around t_k (a
+    last step capped at the time left would be 1e-5 s: 0.3 % of it);
+  - the fluid is not kicked: max speed after the last step <= 1.1 x the max speed before those
+    last steps + g x their duration (steps.csv max_speed);
   - the wall pressure is not kicked: the last left-wall probe sample is at most 2 x the largest
     |p| of the earlier samples.
 usage: check_end_step.py UNISPH WORK_DIR
@@ -23,6 +29,29 @@ import sphrun
 
 FORMS = [("iisph", ["solver.method=iisph"]), ("dfsph", ["solver.method=dfsph"]),
          ("ric 0.2", ["solver.method=iisph-ric", "solver.alpha=0.2"])]
+EXTRA = 1e-5  # s past the reference step t_k: far below the CFL step (~3e-3 s)
+
+
+def check_split(c, label, a, b, end):
+    """The rerun b to `end` against the reference a: the same steps, then a few longer than
+    0.4 x the CFL step that share what is left (whenever less than two CFL steps are left, the
+    step takes half of it: two or three steps end the run)."""
+    t_a, dt_a, t_b, dt_b = a.steps["t"], a.steps["dt"], b.steps["t"], b.steps["dt"]
+    n = min(len(t_a), len(t_b))
+    diverge = next((k for k in range(n) if t_a[k] != t_b[k] or dt_a[k] != dt_b[k]), n)
+    k_end = len(t_a) - 10  # index of t_k in the reference
+    c.that(k_end - 3 <= diverge <= k_end and len(t_b) - diverge <= 4,
+           "%s: the rerun repeats the reference's steps up to %d steps before t_k (steps 1-%d), then ends in %d steps"
+           % (label, k_end - diverge, diverge, len(t_b) - diverge))
+    c.that(abs(t_b[-1] - end) <= 1e-9, "%s: the run ends on t_k + %g s = %.10g s (last t %.10g s)" % (label, EXTRA, end, t_b[-1]))
+    cfl = float(np.min(dt_a[k_end - 10:k_end + 1]))  # the reference's CFL steps around t_k
+    tail = dt_b[diverge:]
+    c.note("%s: the reference's CFL step near t_k >= %.6g s; the rerun's last %d steps: %s s"
+           % (label, cfl, len(tail), ", ".join("%.6g" % d for d in tail)))
+    c.that(len(tail) >= 1 and float(np.min(tail)) >= 0.4 * cfl,
+           "%s: no short step at the end: the last %d steps are >= 0.4 x %.4g s (a step capped at the time left "
+           "would be %g s)" % (label, len(tail), cfl, EXTRA))
+    return diverge
 
 
 def main():
@@ -32,22 +61,18 @@ def main():
     for label, sets in FORMS:
         name = label.replace(" ", "_")
         a = sphrun.run_case(unisph, dam, work / (name + "_ref"), sets, end_time=0.45)
-        if not c.that(a.ok and len(a.steps.get("t", [])) > 10, "%s: reference run to 0.45 s completes" % label):
+        if not c.that(a.ok and len(a.steps.get("t", [])) > 20, "%s: reference run to 0.45 s completes" % label):
             continue
-        t_k = float(a.steps["t"][-10])  # a step well inside the run, ~10 steps before its end
-        b = sphrun.run_case(unisph, dam, work / (name + "_short"), sets, end_time=t_k + 1e-5)
-        c.that(b.ok and not b.reporting_problems(), "%s: run to t_k + 1e-5 s = %.10g s completes and reports consistently"
-               % (label, t_k + 1e-5))
-        dt = b.steps.get("dt", np.array([]))
-        if not (len(dt) >= 2 and dt[-1] < 1e-4):
-            c.note("%s: the run loop did not shorten the last step (dt = %.3g s): no short step to check"
-                   % (label, dt[-1] if len(dt) else float("nan")))
+        end = float(a.steps["t"][-10]) + EXTRA  # t_k: a step well inside the run
+        b = sphrun.run_case(unisph, dam, work / (name + "_end"), sets, end_time=end)
+        if not c.that(b.ok and not b.reporting_problems() and len(b.steps.get("t", [])) > 3,
+                      "%s: run to t_k + %g s = %.10g s completes and reports consistently" % (label, EXTRA, end)):
             continue
-        c.note("%s: the last step is the short one (dt = %.3g s)" % (label, dt[-1]))
-        v = b.steps["max_speed"]
-        c.that(v[-1] <= 1.1 * v[-2] + sphrun.G * dt[-1],
-               "%s: no velocity kick in the short last step: max speed %.4g m/s after it, %.4g m/s before"
-               % (label, v[-1], v[-2]))
+        k = max(1, check_split(c, label, a, b, end))
+        v, dt = b.steps["max_speed"], b.steps["dt"]
+        c.that(v[-1] <= 1.1 * v[k - 1] + sphrun.G * float(np.sum(dt[k:])),
+               "%s: no velocity kick in the last %d steps: max speed %.4g m/s after them, %.4g m/s before"
+               % (label, len(dt) - k, v[-1], v[k - 1]))
         t, p = b.probe("p_left_wall")
         before = float(np.max(np.abs(p[:-1])))
         c.that(abs(p[-1]) <= 2 * before, "%s: no pressure kick: last left-wall sample %.4g Pa, largest before %.4g Pa"
