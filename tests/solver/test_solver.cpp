@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "check.hpp"
+#include "threads.hpp"
 #include "unisph/instantiations.hpp"
 
 using namespace unisph;
@@ -336,13 +337,10 @@ TEST_CASE("two_solvers_one_process") {
 }
 
 TEST_CASE("threads_identical") {
-  // Without OpenMP (or where 2 threads cannot be had) both runs would take one thread: skip
-  // rather than compare a run with itself.
-  const int saved = max_threads();
-  set_num_threads(2);
-  const int got = max_threads();
-  set_num_threads(saved);
-  if (got != 2) SKIP("2 threads requested, " << got << " available (built without OpenMP?): nothing to compare");
+  // Without OpenMP, or where a parallel region gets one thread only (OMP_THREAD_LIMIT=1), both
+  // runs would take one thread: skip rather than compare a run with itself.
+  const int got = unisph::test::threads_in_a_parallel_region(2);
+  if (got < 2) SKIP("a parallel region asked for 2 threads got " << got << " (no OpenMP, or a thread limit): nothing to compare");
   auto run = [](int threads) {
     set_num_threads(threads);
     Solver2 s(dam_break_scene(0.03), base_config(Method::dfsph));

@@ -113,26 +113,9 @@ struct System {
   Index n() const { return static_cast<Index>(m.size()); }
 
   JacobiSystem<Dim, double> jacobi(std::span<const double> diag_prev = {}) {
-    JacobiSystem<Dim, double> s;
-    s.ff = &ff;
-    s.wall_grad = wall_grad;
-    s.m = m;
-    s.rho = rho;
-    s.drho_dt = drho_dt;
-    s.dt = dt;
-    s.rho0 = scene.rho0;
-    s.gamma = gamma;
-    s.diag0 = diag0;
-    s.grad_sum = grad_sum;
-    s.diag_prev = diag_prev;
-    s.source = source;
-    s.a_ii = a_ii;
-    s.p_rho2 = p_rho2;
-    s.residual = residual;
-    s.a_p = a_p;
-    s.m_a = m_a;
-    s.q = q;
-    return s;
+    return {.ff = &ff, .wall_grad = wall_grad, .m = m, .rho = rho, .drho_dt = drho_dt, .dt = dt,
+            .rho0 = scene.rho0, .gamma = gamma, .diag0 = diag0, .grad_sum = grad_sum, .diag_prev = diag_prev,
+            .source = source, .a_ii = a_ii, .p_rho2 = p_rho2, .residual = residual, .a_p = a_p, .m_a = m_a, .q = q};
   }
 
   SolveStats solve(const std::vector<double>& s, const JacobiControl& ctl, std::vector<double>& p) {

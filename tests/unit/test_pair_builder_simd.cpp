@@ -30,11 +30,10 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
-/// The pairs of the targets among the sources (in cell order), by one builder.
+/// The pairs of the targets among the sources (in cell order, on `grid`), by one builder.
 template <class Kernel>
-PairTable<3, float> build(const Kernel& k, const std::vector<V>& src, const std::vector<V>& targets, bool same, bool simd) {
-  const Domain<3, float> dom{V(-1, -1, -1), V(2, 2, 2)};
-  CellGrid<3, float> grid(dom, dom.min, dom.max, k.support());
+PairTable<3, float> build(const CellGrid<3, float>& grid, const Kernel& k, const std::vector<V>& src,
+                          const std::vector<V>& targets, bool same, bool simd) {
   PairTable<3, float> table;
   PairBuilder<3, float> b;  // fresh: two tables from fresh builders have the same layout
   b.simd = simd;
@@ -51,13 +50,13 @@ void check_set(const Kernel& k, const std::vector<V>& src_in, const std::vector<
   CellGrid<3, float> grid(dom, dom.min, dom.max, k.support());
   const std::vector<V> src = in_cell_order(grid, src_in);
   const std::vector<V>& targets = same ? src : tgt;
-  const PairTable<3, float> portable = build(k, src, targets, same, false);
+  const PairTable<3, float> portable = build(grid, k, src, targets, same, false);
   if (!avx512) {
     compare<3, float>(portable.list, brute_force(dom, src, targets, same, k.support()), same,
                       std::string(what) + ": portable vs brute force");
     return;
   }
-  const PairTable<3, float> fast = build(k, src, targets, same, true);
+  const PairTable<3, float> fast = build(grid, k, src, targets, same, true);
   CHECK_MSG(same_bits(fast.list.offsets, portable.list.offsets) && same_bits(fast.list.ends, portable.list.ends) &&
                 same_bits(fast.list.indices, portable.list.indices),
             what << ": the two selections give different pairs");

@@ -1,7 +1,8 @@
 // Determinism (design.md, principle 5): parallel_for / parallel_reduce and the operators built
 // on them give bitwise identical results for 1, 2 and 3 threads (memcmp of the outputs).
-// Without OpenMP every run has one thread: the thread-count comparisons SKIP (CTest: "Skipped")
-// instead of comparing one thread with itself; the summation order is still checked.
+// Where parallel regions get one thread (no OpenMP, OMP_THREAD_LIMIT=1) the thread-count
+// comparisons SKIP (CTest: "Skipped") instead of comparing one thread with itself; the summation
+// order is still checked.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "../support/check.hpp"
+#include "../support/threads.hpp"
 #include "unisph/boundary/samplers.hpp"
 #include "unisph/kernel/cubic_spline.hpp"
 #include "unisph/kernel/wendland_c2.hpp"
@@ -231,11 +233,11 @@ void check_operators(int n_side, double h_over_dx) {
   }
 }
 
-/// SKIPs the calling case when the build has no OpenMP (there is only one thread to compare).
+/// SKIPs the calling case when parallel regions get one thread only (no OpenMP, or
+/// OMP_THREAD_LIMIT=1): there is nothing to compare.
 void require_threads() {
-#if !defined(_OPENMP)
-  SKIP("built without OpenMP: one thread only, nothing to compare");
-#endif
+  const int got = test::threads_in_a_parallel_region(3);
+  if (got < 2) SKIP("a parallel region asked for 3 threads got " << got << " (no OpenMP, or a thread limit): nothing to compare");
 }
 
 }  // namespace
