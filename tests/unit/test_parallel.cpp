@@ -1,5 +1,8 @@
 // Determinism (design.md, principle 5): parallel_for / parallel_reduce and the operators built
 // on them give bitwise identical results for 1, 2 and 3 threads (memcmp of the outputs).
+// Where parallel regions get one thread (no OpenMP, OMP_THREAD_LIMIT=1) the thread-count
+// comparisons SKIP (CTest: "Skipped") instead of comparing one thread with itself; the summation
+// order is still checked.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -8,6 +11,7 @@
 #include <vector>
 
 #include "../support/check.hpp"
+#include "../support/threads.hpp"
 #include "unisph/boundary/samplers.hpp"
 #include "unisph/kernel/cubic_spline.hpp"
 #include "unisph/kernel/wendland_c2.hpp"
@@ -232,6 +236,13 @@ void check_operators(int n_side, double h_over_dx) {
   }
 }
 
+/// SKIPs the calling case when parallel regions get one thread only (no OpenMP, or
+/// OMP_THREAD_LIMIT=1): there is nothing to compare.
+void require_threads() {
+  const int got = test::threads_in_a_parallel_region(3);
+  if (got < 2) SKIP("a parallel region asked for 3 threads got " << got << " (no OpenMP, or a thread limit): nothing to compare");
+}
+
 }  // namespace
 
 TEST_CASE("thread count is set and used") {
@@ -259,9 +270,13 @@ TEST_CASE("parallel_sum is bitwise independent of the thread count") {
   check_sum<float>();
 }
 
-TEST_CASE("parallel_for, parallel_max, parallel_reduce are thread-count independent") { check_reduce_and_for(); }
+TEST_CASE("parallel_for, parallel_max, parallel_reduce are thread-count independent") {
+  require_threads();
+  check_reduce_and_for();
+}
 
 TEST_CASE("operators are bitwise independent of the thread count") {
+  require_threads();
 #ifdef NDEBUG
   const int side2 = 50, side3 = 13;  // 2500 and 2197 fluid particles, plus walls
 #else
