@@ -4,6 +4,7 @@
 # python3-paraview); it never passes silently.
 add_executable(unisph_write_sample_frames write_sample_frames.cpp)
 target_link_libraries(unisph_write_sample_frames PRIVATE unisph_io)
+unisph_target_defaults(unisph_write_sample_frames)  # the house flags (-fno-math-errno, SIMD level, warnings)
 
 find_program(PVPYTHON pvpython DOC "ParaView's pvpython for the io test (python3-paraview)")
 
