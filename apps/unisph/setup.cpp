@@ -5,30 +5,7 @@
 
 namespace unisph::cli {
 
-Method solver_method(io::Method m) {
-  switch (m) {
-    case io::Method::iisph: return Method::iisph;
-    case io::Method::dfsph: return Method::dfsph;
-    case io::Method::iisph_ric: return Method::iisph_ric;
-  }
-  return Method::iisph;
-}
-
 namespace {
-
-ViscosityModel solver_viscosity(io::ViscosityModel m) {
-  switch (m) {
-    case io::ViscosityModel::none: return ViscosityModel::none;
-    case io::ViscosityModel::laplacian: return ViscosityModel::laplacian;
-    case io::ViscosityModel::xsph: return ViscosityModel::xsph;
-  }
-  return ViscosityModel::none;
-}
-
-SurfaceTensionModel solver_surface_tension(io::SurfaceTensionModel m) {
-  return m == io::SurfaceTensionModel::akinci ? SurfaceTensionModel::akinci
-                                              : SurfaceTensionModel::none;
-}
 
 std::string join(const std::vector<std::string>& words) {
   std::string s;
@@ -41,7 +18,7 @@ std::string join(const std::vector<std::string>& words) {
 SolverConfig solver_config(const io::Case& c) {
   SolverConfig cfg;
   const auto& s = c.solver;
-  cfg.solves = formulation(solver_method(s.method), s.alpha);
+  cfg.solves = formulation(s.method, s.alpha);
   cfg.omega = s.omega;
   cfg.tolerance = s.tolerance;
   cfg.divergence_tolerance = s.divergence_tolerance;
@@ -57,17 +34,17 @@ SolverConfig solver_config(const io::Case& c) {
   cfg.dt_fixed = c.time.dt_fixed.value_or(0.0);
   cfg.gravity = c.gravity;
   cfg.gravity_ramp_time = c.gravity_ramp_time;
-  cfg.viscosity = solver_viscosity(c.fluid.viscosity.model);
+  cfg.viscosity = c.fluid.viscosity.model;
   cfg.viscosity_value = c.fluid.viscosity.value;
   cfg.wall_no_slip = c.fluid.viscosity.no_slip;
-  cfg.surface_tension = solver_surface_tension(c.fluid.surface_tension.model);
+  cfg.surface_tension = c.fluid.surface_tension.model;
   cfg.surface_tension_coefficient = c.fluid.surface_tension.coefficient;
   return cfg;
 }
 
 std::vector<std::string> available_fields(io::Method m) {
   std::vector<std::string> names{"acceleration", "neighbors", "a_ii"};
-  for (const auto& src : formulation(solver_method(m), 0.0)) {
+  for (const auto& src : formulation(m, 0.0)) {
     const std::string name = std::string("pressure_") + source_name(src);
     if (std::find(io::extra_output_fields.begin(), io::extra_output_fields.end(), name) !=
         io::extra_output_fields.end())

@@ -9,11 +9,8 @@
 
 namespace unisph::cli {
 
-/// The solver's Method for the case's method (the io and solver enums are separate types).
-Method solver_method(io::Method m);
-
 /// The SolverConfig of a resolved case: every [solver], [time] and [fluid] value is mapped
-/// (boundary_pressure_gamma -> boundary_gamma, clamp_pressure, viscosity.no_slip ->
+/// (the method and the fluid models are the solver's enums already; boundary_pressure_gamma -> boundary_gamma, clamp_pressure, viscosity.no_slip ->
 /// wall_no_slip, time.dt_fixed unset -> 0).
 SolverConfig solver_config(const io::Case& c);
 

@@ -6,13 +6,16 @@
 #include <toml.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <fstream>
 #include <iterator>
 #include <optional>
 #include <sstream>
 #include <system_error>
+#include <variant>
 
 #include "case_internal.hpp"
+#include "case_schema.hpp"
 #include "toml_reader.hpp"
 #include "unisph/io/case_loader.hpp"
 
@@ -146,45 +149,97 @@ void read_probe(Reader& r, const Node& p, Probe& out) {
   }
 }
 
+/// Reads one field of a section into `s`; false when it is absent or bad.
+template <class S>
+struct FieldReader {
+  Reader& r;
+  const Node& t;
+  std::string_view k;
+  S& s;
+
+  bool operator()(double S::*m) { return r.number(t, k, s.*m); }
+  bool operator()(int S::*m) { return r.integer(t, k, s.*m); }
+  bool operator()(bool S::*m) { return r.boolean(t, k, s.*m); }
+  bool operator()(std::string S::*m) { return r.string(t, k, s.*m); }
+  bool operator()(Vec3 S::*m) { return r.vec(t, k, s.*m); }
+  bool operator()(std::array<bool, 3> S::*m) { return r.bools(t, k, s.*m); }
+  bool operator()(std::optional<double> S::*m) {
+    double x = 0.0;
+    if (!r.number(t, k, x)) return false;
+    s.*m = x;
+    return true;
+  }
+  bool operator()(std::vector<std::string> S::*m) {
+    const toml::array* a = r.array(t, k, "an array of strings");
+    if (a == nullptr) return false;
+    (s.*m).clear();
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      std::string x;
+      r.string_value((*a)[i], item(i), x);
+      (s.*m).push_back(x);  // the names are checked in case_model.cpp; keeps indices aligned
+    }
+    return true;
+  }
+  bool operator()(const detail::Choice<S>& c) {
+    int v = 0;
+    if (!r.choice(t, k, Words(c.names.begin(), c.names.end()), v)) return false;
+    c.set(s, v);
+    return true;
+  }
+  bool operator()(const detail::Choices<S>& c) {
+    const toml::array* a = r.array(t, k, "an array of strings");
+    if (a == nullptr) return false;
+    std::vector<int> v;
+    for (std::size_t i = 0; i < a->size(); ++i)
+      if (int x = 0; r.choice_value((*a)[i], item(i), Words(c.names.begin(), c.names.end()), x)) v.push_back(x);
+    c.set(s, v);
+    return true;
+  }
+
+ private:
+  std::string item(std::size_t i) const { return t.key(k) + "[" + std::to_string(i) + "]"; }
+};
+
+/// Reads fields [first, last) of a section: a required one that is missing is reported.
+template <class S>
+void read_fields(Reader& r, const Node& t, const detail::Section<S>& sec, S& s, std::size_t first = 0,
+                 std::size_t last = SIZE_MAX) {
+  for (std::size_t i = first; i < sec.fields.size() && i < last; ++i) {
+    const detail::Field<S>& f = sec.fields[i];
+    if (f.required && !r.require(t, f.key)) continue;
+    std::visit(FieldReader<S>{r, t, f.key, s}, f.member);
+  }
+}
+
+/// Reports the keys of table `t` that `sec` does not have, then reads its fields.
+template <class S>
+void read_section(Reader& r, const Node& t, const detail::Section<S>& sec, S& s) {
+  r.check_keys(t, detail::keys(sec));
+  read_fields(r, t, sec, s);
+}
+
+/// The top-level keys: the dimension first, which sets the length of every vector after it.
+void read_top(Reader& r, const Node& top, Case& c) {
+  const auto& sec = detail::top_section;
+  r.check_keys(top, detail::keys(sec));
+  read_fields(r, top, sec, c, 0, 2);  // description, dimension
+  if (r.diag().was_given("dimension") && !r.diag().bad("dimension")) {
+    if (c.dimension == 2 || c.dimension == 3) r.dim = c.dimension;
+    else r.diag().error("dimension", std::to_string(c.dimension) + " is not valid; valid: 2, 3");
+  }
+  read_fields(r, top, sec, c, 2);
+}
+
 void read_case(const toml::value& root, Case& c, Diagnostics& d) {
   Reader r(d);
   const Node top{&root, ""};
-  r.check_keys(top, {"description", "dimension", "scalar", "gravity", "gravity_ramp_time", "fluid",
-                     "particles", "domain", "block", "wall", "solver", "time", "output", "probes", "probe"});
-  r.string(top, "description", c.description);
-  if (r.require(top, "dimension") && r.integer(top, "dimension", c.dimension)) {
-    if (c.dimension == 2 || c.dimension == 3) r.dim = c.dimension;
-    else d.error("dimension", std::to_string(c.dimension) + " is not valid; valid: 2, 3");
-  }
-  r.choice(top, "scalar", words(precision_names), c.scalar);
-  r.vec(top, "gravity", c.gravity);
-  r.number(top, "gravity_ramp_time", c.gravity_ramp_time);
-
+  read_top(r, top, c);
   const Node fluid = r.table(top, "fluid");
-  r.check_keys(fluid, {"rest_density", "viscosity", "surface_tension"});
-  r.number(fluid, "rest_density", c.fluid.rest_density);
-  const Node visc = r.table(fluid, "viscosity");
-  r.check_keys(visc, {"model", "value", "no_slip"});
-  r.choice(visc, "model", words(viscosity_model_names), c.fluid.viscosity.model);
-  r.number(visc, "value", c.fluid.viscosity.value);
-  r.boolean(visc, "no_slip", c.fluid.viscosity.no_slip);
-  const Node tension = r.table(fluid, "surface_tension");
-  r.check_keys(tension, {"model", "coefficient"});
-  r.choice(tension, "model", words(surface_tension_model_names), c.fluid.surface_tension.model);
-  r.number(tension, "coefficient", c.fluid.surface_tension.coefficient);
-
-  const Node particles = r.table(top, "particles");
-  r.check_keys(particles, {"spacing", "h_over_dx", "kernel"});
-  if (r.require(particles, "spacing")) r.number(particles, "spacing", c.particles.spacing);
-  r.number(particles, "h_over_dx", c.particles.h_over_dx);
-  r.choice(particles, "kernel", words(kernel_type_names), c.particles.kernel);
-
-  const Node domain = r.table(top, "domain");
-  r.check_keys(domain, {"min", "max", "periodic"});
-  if (r.require(domain, "min")) r.vec(domain, "min", c.domain.min);
-  if (r.require(domain, "max")) r.vec(domain, "max", c.domain.max);
-  r.bools(domain, "periodic", c.domain.periodic);
-
+  read_section(r, fluid, detail::fluid_section, c.fluid);
+  read_section(r, r.table(fluid, "viscosity"), detail::viscosity_section, c.fluid.viscosity);
+  read_section(r, r.table(fluid, "surface_tension"), detail::surface_tension_section, c.fluid.surface_tension);
+  read_section(r, r.table(top, "particles"), detail::particles_section, c.particles);
+  read_section(r, r.table(top, "domain"), detail::domain_section, c.domain);
   for (const Node& b : r.table_array(top, "block")) {
     c.blocks.emplace_back();
     if (b.v != nullptr) read_block(r, b, c.blocks.back());
@@ -193,54 +248,10 @@ void read_case(const toml::value& root, Case& c, Diagnostics& d) {
     c.walls.emplace_back();
     if (w.v != nullptr) read_wall(r, w, c.walls.back());
   }
-
-  const Node solver = r.table(top, "solver");
-  r.check_keys(solver, {"method", "omega", "tolerance", "divergence_tolerance", "max_iterations",
-                        "min_iterations", "divergence_min_iterations", "alpha", "warm_start", "boundary_pressure_gamma",
-                        "clamp_pressure"});
-  r.choice(solver, "method", words(method_names), c.solver.method);
-  r.number(solver, "omega", c.solver.omega);
-  r.number(solver, "tolerance", c.solver.tolerance);
-  r.number(solver, "divergence_tolerance", c.solver.divergence_tolerance);
-  r.integer(solver, "max_iterations", c.solver.max_iterations);
-  r.integer(solver, "min_iterations", c.solver.min_iterations);
-  r.integer(solver, "divergence_min_iterations", c.solver.divergence_min_iterations);
-  r.number(solver, "alpha", c.solver.alpha);
-  r.number(solver, "warm_start", c.solver.warm_start);
-  r.number(solver, "boundary_pressure_gamma", c.solver.boundary_pressure_gamma);
-  r.boolean(solver, "clamp_pressure", c.solver.clamp_pressure);
-
-  const Node time = r.table(top, "time");
-  r.check_keys(time, {"end", "cfl", "dt_min", "dt_max", "dt_fixed"});
-  if (r.require(time, "end")) r.number(time, "end", c.time.end);
-  r.number(time, "cfl", c.time.cfl);
-  r.number(time, "dt_min", c.time.dt_min);
-  r.number(time, "dt_max", c.time.dt_max);
-  if (double dt = 0.0; r.number(time, "dt_fixed", dt)) c.time.dt_fixed = dt;
-
-  const Node output = r.table(top, "output");
-  r.check_keys(output, {"every", "formats", "fields", "compress"});
-  r.number(output, "every", c.output.every);
-  if (const toml::array* a = r.array(output, "formats", "an array of strings")) {
-    c.output.formats.clear();
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      OutputFormat f{};
-      const std::string key = output.key("formats") + "[" + std::to_string(i) + "]";
-      if (r.choice_value((*a)[i], key, words(output_format_names), f)) c.output.formats.push_back(f);
-    }
-  }
-  if (const toml::array* a = r.array(output, "fields", "an array of strings")) {
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      std::string s;
-      r.string_value((*a)[i], output.key("fields") + "[" + std::to_string(i) + "]", s);
-      c.output.fields.push_back(s);  // names are checked in case_model.cpp; keeps indices aligned
-    }
-  }
-  r.boolean(output, "compress", c.output.compress);
-
-  const Node probes = r.table(top, "probes");
-  r.check_keys(probes, {"every"});
-  r.number(probes, "every", c.probe_every);
+  read_section(r, r.table(top, "solver"), detail::solver_section, c.solver);
+  read_section(r, r.table(top, "time"), detail::time_section, c.time);
+  read_section(r, r.table(top, "output"), detail::output_section, c.output);
+  read_section(r, r.table(top, "probes"), detail::probes_section, c);
   for (const Node& p : r.table_array(top, "probe")) {
     c.probes.emplace_back();
     if (p.v != nullptr) read_probe(r, p, c.probes.back());

@@ -5,8 +5,11 @@
 #include <cctype>
 #include <cmath>
 #include <set>
+#include <utility>
+#include <variant>
 
 #include "case_internal.hpp"
+#include "case_schema.hpp"
 
 namespace unisph::io::detail {
 namespace {
@@ -62,9 +65,24 @@ struct Checker {
   }
 };
 
+/// The range checks of a section's table, in table order.
+template <class S>
+void check_ranges(Checker& k, const Section<S>& sec, const S& s) {
+  for (const Field<S>& f : sec.fields) {
+    if (!f.range.bounded()) continue;
+    const std::string key = sec.key(f.key);
+    std::optional<double> x;
+    if (const auto m = std::get_if<double S::*>(&f.member)) x = s.**m;
+    else if (const auto i = std::get_if<int S::*>(&f.member)) x = s.**i;
+    else if (const auto o = std::get_if<std::optional<double> S::*>(&f.member)) x = s.**o;
+    if (!x || (f.when == When::given && !k.d.was_given(key)) || (f.when == When::nonzero && *x == 0.0)) continue;
+    k.in(key, *x, f.range.lo, f.range.hi, f.range.lo_open, f.range.hi_open);
+  }
+}
+
 void check_fluid(Checker& k) {
   Fluid& f = k.c.fluid;
-  k.positive("fluid.rest_density", f.rest_density);
+  check_ranges(k, fluid_section, f);
   if (!k.d.bad("fluid.viscosity")) {
     const double v = f.viscosity.value;
     const std::string key = "fluid.viscosity.value";
@@ -89,9 +107,8 @@ void check_fluid(Checker& k) {
 /// Resolves h/dx; returns whether the domain box is usable for the geometry checks.
 bool check_particles_and_domain(Checker& k) {
   Case& c = k.c;
-  k.positive("particles.spacing", c.particles.spacing);
+  check_ranges(k, particles_section, c.particles);
   if (c.particles.h_over_dx == 0.0) c.particles.h_over_dx = default_h_over_dx(c.particles.kernel);
-  else k.in("particles.h_over_dx", c.particles.h_over_dx, 0.5, 4.0, false, false);
   const bool domain_ok = k.ordered("domain", c.domain.min, c.domain.max);
   const double dx = c.particles.spacing;
   if (!domain_ok || k.d.bad("particles.spacing") || !(dx > 0)) return domain_ok;
@@ -232,49 +249,39 @@ void check_blocks(Checker& k, bool domain_ok) {
 
 void check_solver(Checker& k) {
   Solver& s = k.c.solver;
-  k.in("solver.omega", s.omega, 0.0, 1.0, true, false);
-  k.in("solver.tolerance", s.tolerance, 0.0, 0.1, true, false);
-  k.in("solver.divergence_tolerance", s.divergence_tolerance, 0.0, 0.1, true, false);
-  k.in("solver.max_iterations", s.max_iterations, 2, INFINITY, false, false);
-  // An iteration minimum: >= 1 and at most max_iterations.
-  const auto minimum = [&](const char* key, int value) {
-    k.in(key, value, 1, INFINITY, false, false);
-    if (!k.d.bad(key) && !k.d.bad("solver.max_iterations") && value > s.max_iterations)
+  check_ranges(k, solver_section, s);
+  // An iteration minimum is at most max_iterations.
+  const std::pair<const char*, int> minimums[] = {{"solver.min_iterations", s.min_iterations},
+                                                  {"solver.divergence_min_iterations", s.divergence_min_iterations}};
+  for (const auto& [key, value] : minimums) {
+    if (k.d.was_given(key) && !k.d.bad(key) && !k.d.bad("solver.max_iterations") && value > s.max_iterations)
       k.d.error(key, std::to_string(value) + " exceeds solver.max_iterations (" + std::to_string(s.max_iterations) + ")");
-  };
-  minimum("solver.min_iterations", s.min_iterations);
-  minimum("solver.divergence_min_iterations", s.divergence_min_iterations);
-  k.in("solver.alpha", s.alpha, 0.0, 1.0, false, false);
-  k.in("solver.warm_start", s.warm_start, 0.0, 1.0, false, false);
-  k.in("solver.boundary_pressure_gamma", s.boundary_pressure_gamma, 0.0, 2.0, false, false);
-
+  }
   // Method-specific keys: an error in the file, ignored when the method comes from --set (a
   // study switching methods); an unused value is held at its resolved default.
   const bool method_from_set = k.d.was_given("solver.method") && k.d.where("solver.method").from_set();
-  const auto specific = [&](const char* key, Method owner, auto& value, auto fallback) {
-    const bool given = k.d.was_given(key);
-    const bool ignored = method_from_set && !k.d.where(key).from_set();
-    if (s.method != owner && given && !k.d.bad("solver.method") && !ignored)
-      k.d.error(key, "is used by method " + std::string(to_string(owner)) + " only (solver.method is \"" +
+  for (const Field<Solver>& f : solver_fields) {
+    const std::string key = solver_section.key(f.key);
+    if (!f.only || s.method == *f.only || !k.d.was_given(key) || k.d.bad("solver.method")) continue;
+    if (!method_from_set || k.d.where(key).from_set())
+      k.d.error(key, "is used by method " + std::string(to_string(*f.only)) + " only (solver.method is \"" +
                          std::string(to_string(s.method)) + "\")");
-    if (s.method != owner || !given) value = fallback;
+  }
+  const auto resolve = [&](const char* key, Method owner, auto& value, auto fallback) {
+    if (s.method != owner || !k.d.was_given(key)) value = fallback;
   };
-  specific("solver.alpha", Method::iisph_ric, s.alpha,
-           s.method == Method::iisph_ric ? s.alpha : Solver{}.alpha);
-  specific("solver.divergence_tolerance", Method::dfsph, s.divergence_tolerance, s.tolerance);
-  specific("solver.divergence_min_iterations", Method::dfsph, s.divergence_min_iterations, s.min_iterations);
+  resolve("solver.alpha", Method::iisph_ric, s.alpha, s.method == Method::iisph_ric ? s.alpha : Solver{}.alpha);
+  resolve("solver.divergence_tolerance", Method::dfsph, s.divergence_tolerance, s.tolerance);
+  resolve("solver.divergence_min_iterations", Method::dfsph, s.divergence_min_iterations, s.min_iterations);
 }
 
 void check_time(Checker& k) {
   Time& t = k.c.time;
-  k.positive("time.end", t.end);
-  k.in("time.cfl", t.cfl, 0.0, 1.0, true, false);
-  const bool min_ok = k.positive("time.dt_min", t.dt_min), max_ok = k.positive("time.dt_max", t.dt_max);
-  if (min_ok && max_ok && !k.d.bad("time.dt_min") && !k.d.bad("time.dt_max") && t.dt_min > t.dt_max)
+  check_ranges(k, time_section, t);
+  if (!k.d.bad("time.dt_min") && !k.d.bad("time.dt_max") && t.dt_min > t.dt_max)
     k.d.error("time.dt_min",
               format_number(t.dt_min) + " exceeds time.dt_max (" + format_number(t.dt_max) + ")");
-  if (t.dt_fixed && k.positive("time.dt_fixed", *t.dt_fixed) && !k.d.bad("time.end") && t.end > 0 &&
-      *t.dt_fixed > t.end)
+  if (t.dt_fixed && !k.d.bad("time.dt_fixed") && !k.d.bad("time.end") && t.end > 0 && *t.dt_fixed > t.end)
     k.d.error("time.dt_fixed",
               format_number(*t.dt_fixed) + " exceeds time.end (" + format_number(t.end) + ")");
 }
@@ -282,8 +289,8 @@ void check_time(Checker& k) {
 void check_output(Checker& k) {
   Case& c = k.c;
   Output& o = c.output;
-  if (k.d.was_given("output.every")) k.positive("output.every", o.every);
-  else if (!k.d.bad("time.end") && c.time.end > 0) o.every = c.time.end / 50;
+  check_ranges(k, output_section, o);
+  if (!k.d.was_given("output.every") && !k.d.bad("time.end") && c.time.end > 0) o.every = c.time.end / 50;
   if (o.formats.empty() && !k.d.bad("output.formats"))
     k.d.error("output.formats", "must name at least one format; valid: " +
                                     join({output_format_names.begin(), output_format_names.end()}));
@@ -315,7 +322,7 @@ bool plain_name(const std::string& s) {
 
 void check_probes(Checker& k, bool domain_ok) {
   Case& c = k.c;
-  k.non_negative("probes.every", c.probe_every);
+  check_ranges(k, probes_section, c);
   double floor = c.domain.min[1];  // surge-front default: the first tank's floor, else the domain's
   for (const Wall& w : c.walls)
     if (w.kind == WallKind::tank) {
@@ -356,7 +363,7 @@ void check_probes(Checker& k, bool domain_ok) {
 
 void check_and_resolve(Case& c, Diagnostics& d) {
   Checker k{c, d, d.bad("dimension") ? 0 : c.dimension};
-  k.non_negative("gravity_ramp_time", c.gravity_ramp_time);
+  check_ranges(k, top_section, c);
   check_fluid(k);
   const bool domain_ok = check_particles_and_domain(k);
   check_walls(k, domain_ok);

@@ -2,8 +2,10 @@
 /// layout is stable and every number is the shortest text that reads back to the same double.
 #include <cstdio>
 #include <sstream>
+#include <variant>
 
 #include "case_internal.hpp"
+#include "case_schema.hpp"
 #include "unisph/io/case_loader.hpp"
 
 namespace unisph::io {
@@ -71,66 +73,40 @@ class Writer {
   std::ostringstream os_;
 };
 
-}  // namespace
+/// Writes one field of a section from `s`.
+template <class S>
+struct FieldWriter {
+  Writer& w;
+  std::string_view k;
+  const S& s;
 
-std::string to_toml(const Case& c) {
-  Writer w(c.dimension);
-  w.comment("unisph resolved case: every value explicit. Loading this file gives the same case.");
-  w.string("description", c.description);
-  w.integer("dimension", c.dimension);
-  w.string("scalar", to_string(c.scalar));
-  w.vec("gravity", c.gravity);
-  w.number("gravity_ramp_time", c.gravity_ramp_time);
+  void operator()(double S::*m) const { w.number(k, s.*m); }
+  void operator()(int S::*m) const { w.integer(k, s.*m); }
+  void operator()(bool S::*m) const { w.boolean(k, s.*m); }
+  void operator()(std::string S::*m) const { w.string(k, s.*m); }
+  void operator()(Vec3 S::*m) const { w.vec(k, s.*m); }
+  void operator()(std::array<bool, 3> S::*m) const { w.bools(k, s.*m); }
+  void operator()(std::optional<double> S::*m) const {
+    if (s.*m) w.number(k, *(s.*m));
+  }
+  void operator()(std::vector<std::string> S::*m) const {
+    w.strings(k, s.*m, [](const std::string& f) { return std::string_view(f); });
+  }
+  void operator()(const detail::Choice<S>& c) const { w.string(k, c.names[static_cast<std::size_t>(c.get(s))]); }
+  void operator()(const detail::Choices<S>& c) const {
+    w.strings(k, c.get(s), [&](int i) { return c.names[static_cast<std::size_t>(i)]; });
+  }
+};
 
-  w.header("[fluid]");
-  w.number("rest_density", c.fluid.rest_density);
-  w.header("[fluid.viscosity]");
-  w.string("model", to_string(c.fluid.viscosity.model));
-  w.number("value", c.fluid.viscosity.value);
-  w.boolean("no_slip", c.fluid.viscosity.no_slip);
-  w.header("[fluid.surface_tension]");
-  w.string("model", to_string(c.fluid.surface_tension.model));
-  w.number("coefficient", c.fluid.surface_tension.coefficient);
+/// The section's header and every field, but the method-specific keys of other methods.
+template <class S>
+void write_section(Writer& w, const detail::Section<S>& sec, const S& s, Method method) {
+  if (!sec.path.empty()) w.header("[" + std::string(sec.path) + "]");
+  for (const detail::Field<S>& f : sec.fields)
+    if (!f.only || *f.only == method) std::visit(FieldWriter<S>{w, f.key, s}, f.member);
+}
 
-  w.header("[particles]");
-  w.number("spacing", c.particles.spacing);
-  w.number("h_over_dx", c.particles.h_over_dx);
-  w.string("kernel", to_string(c.particles.kernel));
-
-  w.header("[domain]");
-  w.vec("min", c.domain.min);
-  w.vec("max", c.domain.max);
-  w.bools("periodic", c.domain.periodic);
-
-  w.header("[solver]");
-  w.string("method", to_string(c.solver.method));
-  w.number("omega", c.solver.omega);
-  w.number("tolerance", c.solver.tolerance);
-  if (c.solver.method == Method::dfsph) w.number("divergence_tolerance", c.solver.divergence_tolerance);
-  w.integer("max_iterations", c.solver.max_iterations);
-  w.integer("min_iterations", c.solver.min_iterations);
-  if (c.solver.method == Method::dfsph) w.integer("divergence_min_iterations", c.solver.divergence_min_iterations);
-  if (c.solver.method == Method::iisph_ric) w.number("alpha", c.solver.alpha);
-  w.number("warm_start", c.solver.warm_start);
-  w.number("boundary_pressure_gamma", c.solver.boundary_pressure_gamma);
-  w.boolean("clamp_pressure", c.solver.clamp_pressure);
-
-  w.header("[time]");
-  w.number("end", c.time.end);
-  w.number("cfl", c.time.cfl);
-  w.number("dt_min", c.time.dt_min);
-  w.number("dt_max", c.time.dt_max);
-  if (c.time.dt_fixed) w.number("dt_fixed", *c.time.dt_fixed);
-
-  w.header("[output]");
-  w.number("every", c.output.every);
-  w.strings("formats", c.output.formats, [](OutputFormat f) { return to_string(f); });
-  w.strings("fields", c.output.fields, [](const std::string& f) { return std::string_view(f); });
-  w.boolean("compress", c.output.compress);
-
-  w.header("[probes]");
-  w.number("every", c.probe_every);
-
+void write_blocks(Writer& w, const Case& c) {
   for (const FluidBlock& b : c.blocks) {
     w.header("[[block]]");
     if (b.shape == BlockShape::box) {
@@ -151,6 +127,9 @@ std::string to_toml(const Case& c) {
                                 ", length = " + num(b.taylor_green.length) + " }");
     }
   }
+}
+
+void write_walls(Writer& w, const Case& c) {
   for (const Wall& x : c.walls) {
     w.header("[[wall]]");
     w.string("kind", to_string(x.kind));
@@ -165,6 +144,9 @@ std::string to_toml(const Case& c) {
     w.vec("velocity", x.velocity);
     w.integer("layers", x.layers);
   }
+}
+
+void write_probes(Writer& w, const Case& c) {
   for (const Probe& p : c.probes) {
     w.header("[[probe]]");
     w.string("kind", to_string(p.kind));
@@ -182,6 +164,27 @@ std::string to_toml(const Case& c) {
         break;
     }
   }
+}
+
+}  // namespace
+
+std::string to_toml(const Case& c) {
+  Writer w(c.dimension);
+  w.comment("unisph resolved case: every value explicit. Loading this file gives the same case.");
+  const Method m = c.solver.method;
+  write_section(w, detail::top_section, c, m);
+  write_section(w, detail::fluid_section, c.fluid, m);
+  write_section(w, detail::viscosity_section, c.fluid.viscosity, m);
+  write_section(w, detail::surface_tension_section, c.fluid.surface_tension, m);
+  write_section(w, detail::particles_section, c.particles, m);
+  write_section(w, detail::domain_section, c.domain, m);
+  write_section(w, detail::solver_section, c.solver, m);
+  write_section(w, detail::time_section, c.time, m);
+  write_section(w, detail::output_section, c.output, m);
+  write_section(w, detail::probes_section, c, m);
+  write_blocks(w, c);
+  write_walls(w, c);
+  write_probes(w, c);
   return w.text();
 }
 

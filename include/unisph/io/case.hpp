@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "unisph/solver/config.hpp"
 #include "unisph/util/errors.hpp"
 
 namespace unisph::io {
@@ -29,23 +30,21 @@ using Mat3 = std::array<Vec3, 3>;
 enum class Precision { float32, float64 };
 inline constexpr std::array<std::string_view, 2> precision_names{"float", "double"};
 
-/// Viscosity model. laplacian: Morris, Fox & Zhu 1997, eq. 8 (value = kinematic nu, m^2/s);
-/// xsph: XSPH velocity smoothing, Monaghan 1989 (value = dimensionless factor epsilon).
-enum class ViscosityModel { none, laplacian, xsph };
-inline constexpr std::array<std::string_view, 3> viscosity_model_names{"none", "laplacian", "xsph"};
-
-/// Surface tension model. akinci: cohesion + curvature, Akinci et al. 2013.
-enum class SurfaceTensionModel { none, akinci };
-inline constexpr std::array<std::string_view, 2> surface_tension_model_names{"none", "akinci"};
+/// The solver's enums and their names tables (solver/config.hpp): the case uses them as they
+/// are, so a loaded case hands its method and models to the solver without a translation.
+/// Method (method.md §3): IISPH = [density], DFSPH = [density, divergence], IISPH-RIC =
+/// [blended(alpha)]; ViscosityModel; SurfaceTensionModel.
+using unisph::Method;
+using unisph::method_names;
+using unisph::SurfaceTensionModel;
+using unisph::surface_tension_model_names;
+using unisph::ViscosityModel;
+using unisph::viscosity_model_names;
+using unisph::to_string;
 
 /// SPH kernel; the names match CubicSpline::name and WendlandC2::name.
 enum class KernelType { cubic_spline, wendland_c2 };
 inline constexpr std::array<std::string_view, 2> kernel_type_names{"cubic_spline", "wendland_c2"};
-
-/// Formulation (method.md §3): IISPH = [density], DFSPH = [density, divergence],
-/// IISPH-RIC = [blended(alpha)].
-enum class Method { iisph, dfsph, iisph_ric };
-inline constexpr std::array<std::string_view, 3> method_names{"iisph", "dfsph", "iisph-ric"};
 
 /// Shape of a fluid block. `sphere` is a circle in 2D; the case file accepts "circle" and
 /// "sphere" as the same shape and the resolved file writes the word for its dimension.
@@ -86,12 +85,7 @@ inline constexpr std::array<std::string_view, 6> extra_output_fields{
 
 /// The case-file word of an enumerator.
 constexpr std::string_view to_string(Precision e) { return precision_names[std::size_t(e)]; }
-constexpr std::string_view to_string(ViscosityModel e) { return viscosity_model_names[std::size_t(e)]; }
-constexpr std::string_view to_string(SurfaceTensionModel e) {
-  return surface_tension_model_names[std::size_t(e)];
-}
 constexpr std::string_view to_string(KernelType e) { return kernel_type_names[std::size_t(e)]; }
-constexpr std::string_view to_string(Method e) { return method_names[std::size_t(e)]; }
 constexpr std::string_view to_string(BlockShape e) { return block_shape_names[std::size_t(e)]; }
 constexpr std::string_view to_string(VelocityField e) { return velocity_field_names[std::size_t(e)]; }
 constexpr std::string_view to_string(WallKind e) { return wall_kind_names[std::size_t(e)]; }
@@ -104,18 +98,25 @@ constexpr double default_h_over_dx(KernelType k) { return k == KernelType::cubic
 
 // ---- The model -------------------------------------------------------------------------
 
+/// The solver's defaults: the one source of every default the case shares with SolverConfig
+/// ([solver], [time], gravity, the fluid models). solver.alpha's is default_blend_alpha.
+inline const SolverConfig& solver_defaults() {
+  static const SolverConfig defaults;
+  return defaults;
+}
+
 /// `[fluid.viscosity]`. model "none" requires value 0; laplacian: value > 0; xsph: (0, 1].
 struct Viscosity {
-  ViscosityModel model = ViscosityModel::none;
-  double value = 0.0;  ///< laplacian: kinematic viscosity nu [m^2/s]; xsph: epsilon [-]
-  bool no_slip = false;  ///< laplacian: the viscous term also acts against the wall samples (no-slip walls)
+  ViscosityModel model = solver_defaults().viscosity;
+  double value = solver_defaults().viscosity_value;  ///< laplacian: kinematic viscosity nu [m^2/s]; xsph: epsilon [-]
+  bool no_slip = solver_defaults().wall_no_slip;  ///< laplacian: the viscous term also acts against the wall samples (no-slip walls)
   bool operator==(const Viscosity&) const = default;
 };
 
 /// `[fluid.surface_tension]`. model "none" requires coefficient 0; akinci: coefficient > 0.
 struct SurfaceTension {
-  SurfaceTensionModel model = SurfaceTensionModel::none;
-  double coefficient = 0.0;  ///< Akinci et al. 2013, gamma
+  SurfaceTensionModel model = solver_defaults().surface_tension;
+  double coefficient = solver_defaults().surface_tension_coefficient;  ///< Akinci et al. 2013, gamma
   bool operator==(const SurfaceTension&) const = default;
 };
 
@@ -184,25 +185,30 @@ struct Wall {
 /// `[solver]` (method.md §2-3).
 struct Solver {
   Method method = Method::iisph;
-  double omega = 0.5;                  ///< relaxed Jacobi factor, (0, 1]
-  double tolerance = 1e-3;             ///< relative density error eta, (0, 0.1]
-  double divergence_tolerance = 1e-3;  ///< dfsph: (0, 0.1]; resolved: defaults to tolerance
-  int max_iterations = 100;            ///< >= 2, >= min_iterations
-  int min_iterations = 2;              ///< >= 1
-  int divergence_min_iterations = 2;   ///< dfsph: >= 1; resolved: defaults to min_iterations
-  double alpha = 0.2;                  ///< iisph-ric: relaxation factor, [0, 1] (density error ~ tolerance/alpha)
-  double warm_start = 0.5;             ///< p^0 = warm_start * p(previous step), [0, 1]
-  double boundary_pressure_gamma = 2.0;  ///< gamma of the boundary pressure term, [0, 2]; 2 = mirrored p_b = p_i
-  bool clamp_pressure = true;            ///< p >= 0; false for closed or periodic boxes without a free surface
+  double omega = solver_defaults().omega;          ///< relaxed Jacobi factor, (0, 1]
+  double tolerance = solver_defaults().tolerance;  ///< relative density error eta, (0, 0.1]
+  /// dfsph: (0, 0.1]; resolved: defaults to tolerance
+  double divergence_tolerance = solver_defaults().divergence_tolerance;
+  int max_iterations = solver_defaults().max_iterations;  ///< >= 2, >= min_iterations
+  int min_iterations = solver_defaults().min_iterations;  ///< >= 1
+  /// dfsph: >= 1 when given. 0 (the solver's convention, "= min_iterations") in a
+  /// default-constructed struct; resolved: min_iterations.
+  int divergence_min_iterations = solver_defaults().divergence_min_iterations;
+  double alpha = default_blend_alpha;  ///< iisph-ric: relaxation factor, [0, 1] (density error ~ tolerance/alpha)
+  double warm_start = solver_defaults().warm_start;  ///< p^0 = warm_start * p(previous step), [0, 1]
+  /// gamma of the boundary pressure term, [0, 2]; 2 = mirrored p_b = p_i
+  double boundary_pressure_gamma = solver_defaults().boundary_gamma;
+  /// p >= 0; false for closed or periodic boxes without a free surface
+  bool clamp_pressure = solver_defaults().clamp_pressure;
   bool operator==(const Solver&) const = default;
 };
 
 /// `[time]` (method.md §1 step 3).
 struct Time {
   double end = 0.0;      ///< required, > 0 [s]
-  double cfl = 0.4;      ///< lambda in dt = lambda dx / max|v|, (0, 1]
-  double dt_min = 1e-6;  ///< > 0, <= dt_max
-  double dt_max = 5e-3;  ///< > 0
+  double cfl = solver_defaults().cfl;        ///< lambda in dt = lambda dx / max|v|, (0, 1]
+  double dt_min = solver_defaults().dt_min;  ///< > 0, <= dt_max
+  double dt_max = solver_defaults().dt_max;  ///< > 0
   std::optional<double> dt_fixed;  ///< set: constant dt (> 0, <= end) and CFL/bounds unused
   bool operator==(const Time&) const = default;
 };
@@ -234,8 +240,8 @@ struct Case {
   std::string description;  ///< free text
   int dimension = 2;        ///< 2 or 3, required
   Precision scalar = Precision::float64;
-  Vec3 gravity{0.0, -9.81, 0.0};  ///< [m/s^2]; a zero vector turns gravity off
-  double gravity_ramp_time = 0.0;  ///< >= 0 [s]: gravity grows linearly from 0 over this time
+  Vec3 gravity = solver_defaults().gravity;  ///< [m/s^2]; a zero vector turns gravity off
+  double gravity_ramp_time = solver_defaults().gravity_ramp_time;  ///< >= 0 [s]: gravity grows linearly from 0 over this time
   Fluid fluid;
   Particles particles;
   Domain domain;

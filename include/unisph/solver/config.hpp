@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "unisph/solver/sources.hpp"
@@ -11,14 +12,12 @@
 namespace unisph {
 
 enum class Method { iisph, dfsph, iisph_ric };
+/// The words of each enumerator (indexed by it), the ones the case file reads and writes.
+inline constexpr std::array<std::string_view, 3> method_names{"iisph", "dfsph", "iisph-ric"};
 
 inline const char* to_string(Method m) {
-  switch (m) {
-    case Method::iisph: return "iisph";
-    case Method::dfsph: return "dfsph";
-    case Method::iisph_ric: return "iisph-ric";
-  }
-  return "?";
+  const auto i = static_cast<std::size_t>(m);
+  return i < method_names.size() ? method_names[i].data() : "?";
 }
 
 /// A formulation is the list of solves it runs in one step (method.md §3):
@@ -32,8 +31,22 @@ inline std::vector<Source> formulation(Method m, double alpha) {
   return {};
 }
 
+/// Viscosity: laplacian, Morris, Fox & Zhu 1997, eq. 8 (value = kinematic nu, m^2/s); xsph,
+/// XSPH velocity smoothing, Monaghan 1989 (value = dimensionless factor epsilon).
 enum class ViscosityModel { none, laplacian, xsph };
+inline constexpr std::array<std::string_view, 3> viscosity_model_names{"none", "laplacian", "xsph"};
+inline const char* to_string(ViscosityModel m) {
+  const auto i = static_cast<std::size_t>(m);
+  return i < viscosity_model_names.size() ? viscosity_model_names[i].data() : "?";
+}
+
+/// Surface tension: akinci, cohesion + curvature, Akinci et al. 2013.
 enum class SurfaceTensionModel { none, akinci };
+inline constexpr std::array<std::string_view, 2> surface_tension_model_names{"none", "akinci"};
+inline const char* to_string(SurfaceTensionModel m) {
+  const auto i = static_cast<std::size_t>(m);
+  return i < surface_tension_model_names.size() ? surface_tension_model_names[i].data() : "?";
+}
 
 struct SolverConfig {
   /// Solves of one step, in order. Divergence solves run after the position update.

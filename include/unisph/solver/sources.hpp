@@ -41,12 +41,16 @@ struct DivergenceFree {
   }
 };
 
+/// The default alpha of the blended constraint: the case file's `solver.alpha` default too
+/// (io::Solver takes it from here). The density error settles near tolerance / alpha.
+inline constexpr double default_blend_alpha = 0.2;
+
 /// Relaxed / blended constraint: s_i = -dt (Drho/Dt)_i(v*) + alpha (rho0 - rho_i).
 /// alpha = 1 is exactly density invariance, alpha = 0 a pure divergence-free solve.
 struct Blended {
   static constexpr const char* name = "blended";
   static constexpr bool divergence = false;
-  double alpha = 0.01;
+  double alpha = default_blend_alpha;
   template <class Scalar>
   Scalar operator()(const SourceContext<Scalar>& c, Index i) const {
     return c.scalar(alpha) * (c.rho0 - c.rho[i]) - c.dt * c.drho_dt[i];
