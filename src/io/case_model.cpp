@@ -24,20 +24,13 @@ struct Checker {
   Diagnostics& d;
   int dim;  // 0 when the dimension is bad: geometry is not checked
 
-  /// x in the interval; true when it is, or when `key` is already bad.
-  bool in(const std::string& key, double x, double lo, double hi, bool lo_open, bool hi_open) {
-    if (d.bad(key) || ((lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi))) return true;
-    const std::string v = format_number(x);
-    if (std::isinf(hi)) {
-      d.error(key, v + " must be " + (lo_open ? "> " : ">= ") + format_number(lo));
-    } else {
-      d.error(key, v + " is outside " + (lo_open ? "(" : "[") + format_number(lo) + ", " +
-                       format_number(hi) + (hi_open ? ")" : "]"));
-    }
+  /// x in the range; true when it is, or when `key` is already bad.
+  bool in(const std::string& key, double x, const Range& r) {
+    if (d.bad(key) || r.contains(x)) return true;
+    d.error(key, format_number(x) + (std::isinf(r.hi) ? " must be " : " is outside ") + range_text(r));
     return false;
   }
-  bool positive(const std::string& key, double x) { return in(key, x, 0.0, INFINITY, true, false); }
-  bool non_negative(const std::string& key, double x) { return in(key, x, 0.0, INFINITY, false, false); }
+  bool positive(const std::string& key, double x) { return in(key, x, detail::positive); }
 
   std::string box_text(const Vec3& lo, const Vec3& hi) const {
     return format_vec(lo, dim) + ".." + format_vec(hi, dim);
@@ -76,7 +69,7 @@ void check_ranges(Checker& k, const Section<S>& sec, const S& s) {
     else if (const auto i = std::get_if<int S::*>(&f.member)) x = s.**i;
     else if (const auto o = std::get_if<std::optional<double> S::*>(&f.member)) x = s.**o;
     if (!x || (f.when == When::given && !k.d.was_given(key)) || (f.when == When::nonzero && *x == 0.0)) continue;
-    k.in(key, *x, f.range.lo, f.range.hi, f.range.lo_open, f.range.hi_open);
+    k.in(key, *x, f.range);
   }
 }
 
@@ -90,7 +83,7 @@ void check_fluid(Checker& k) {
       k.d.error(key, format_number(v) + " has no effect with fluid.viscosity.model = \"none\"; "
                                         "valid models: laplacian, xsph");
     else if (f.viscosity.model == ViscosityModel::laplacian) k.positive(key, v);
-    else if (f.viscosity.model == ViscosityModel::xsph) k.in(key, v, 0.0, 1.0, true, false);
+    else if (f.viscosity.model == ViscosityModel::xsph) k.in(key, v, open_closed(0.0, 1.0));
     if (f.viscosity.no_slip && f.viscosity.model != ViscosityModel::laplacian)
       k.d.error("fluid.viscosity.no_slip", "needs fluid.viscosity.model = \"laplacian\"");
   }
@@ -135,7 +128,7 @@ void check_walls(Checker& k, bool domain_ok) {
   for (std::size_t j = 0; j < c.walls.size(); ++j) {
     Wall& w = c.walls[j];
     const std::string key = "wall[" + std::to_string(j) + "]";
-    k.in(key + ".layers", w.layers, 0, 10, false, false);  // 0: auto
+    k.in(key + ".layers", w.layers, closed(0, 10));  // 0: auto
     if (w.layers == 0) w.layers = auto_layers;
     if (k.d.bad_here(key) || k.d.bad(key + ".kind") || k.dim == 0) continue;
     if (w.kind == WallKind::plane) {

@@ -29,12 +29,16 @@ struct Range {
   double lo = -INFINITY, hi = INFINITY;
   bool lo_open = false, hi_open = false;
   bool bounded() const { return std::isfinite(lo) || std::isfinite(hi); }
+  bool contains(double x) const { return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi); }
 };
 inline constexpr Range positive{0.0, INFINITY, true, false};
 inline constexpr Range non_negative{0.0, INFINITY, false, false};
 constexpr Range closed(double lo, double hi) { return Range{lo, hi, false, false}; }
 constexpr Range open_closed(double lo, double hi) { return Range{lo, hi, true, false}; }
 constexpr Range at_least(double lo) { return Range{lo, INFINITY, false, false}; }
+
+/// "(0, 1]", "[0.5, 4]"; "> 0", ">= 2" when unbounded above (ranges are bounded below).
+std::string range_text(const Range& r);
 
 /// When a key's range is checked.
 enum class When {
@@ -126,7 +130,7 @@ constexpr auto choices(std::span<const std::string_view> names) {
 inline const std::array<Field<Case>, 5> top_fields{{
     {.key = "description", .member = &Case::description, .help = "free text"},
     {.key = "dimension", .member = &Case::dimension, .help = "2 or 3", .required = true},
-    {.key = "scalar", .member = choice<&Case::scalar>(precision_names), .help = "floating-point type of the state"},
+    {.key = "scalar", .member = choice<&Case::scalar>(precision_names), .help = "the floating-point type of the state"},
     {.key = "gravity", .member = &Case::gravity, .help = "[m/s^2]; a zero vector turns gravity off"},
     {.key = "gravity_ramp_time", .member = &Case::gravity_ramp_time,
      .help = "[s]: gravity grows linearly from 0 over this time", .range = non_negative},
@@ -142,7 +146,7 @@ inline constexpr std::array<std::string_view, 2> fluid_tables{"viscosity", "surf
 inline const Section<Fluid> fluid_section{"fluid", fluid_fields, fluid_tables};
 
 inline const std::array<Field<Viscosity>, 3> viscosity_fields{{
-    {.key = "model", .member = choice<&Viscosity::model>(viscosity_model_names), .help = "none, laplacian or xsph"},
+    {.key = "model", .member = choice<&Viscosity::model>(viscosity_model_names), .help = "the viscosity model"},
     {.key = "value", .member = &Viscosity::value,
      .help = "laplacian: kinematic nu [m^2/s], > 0; xsph: epsilon, (0, 1]; none: 0"},
     {.key = "no_slip", .member = &Viscosity::no_slip, .help = "laplacian: also against the wall samples"},
@@ -151,7 +155,7 @@ inline const Section<Viscosity> viscosity_section{"fluid.viscosity", viscosity_f
 
 inline const std::array<Field<SurfaceTension>, 2> surface_tension_fields{{
     {.key = "model", .member = choice<&SurfaceTension::model>(surface_tension_model_names),
-     .help = "none or akinci"},
+     .help = "the surface tension model"},
     {.key = "coefficient", .member = &SurfaceTension::coefficient, .help = "akinci: gamma, > 0; none: 0"},
 }};
 inline const Section<SurfaceTension> surface_tension_section{"fluid.surface_tension", surface_tension_fields};

@@ -5,6 +5,7 @@
 #include <charconv>
 
 #include "case_internal.hpp"
+#include "case_schema.hpp"
 
 namespace unisph::io {
 
@@ -111,6 +112,11 @@ std::string format_number(double x) {
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, x);  // shortest round-trip form
   return std::string(buf, r.ptr);
+}
+
+std::string range_text(const Range& r) {
+  if (std::isinf(r.hi)) return (r.lo_open ? "> " : ">= ") + format_number(r.lo);
+  return (r.lo_open ? "(" : "[") + format_number(r.lo) + ", " + format_number(r.hi) + (r.hi_open ? ")" : "]");
 }
 
 std::string format_vec(const Vec3& v, int dim) {

@@ -38,7 +38,14 @@ class Writer {
  public:
   explicit Writer(int dim) : dim_(static_cast<std::size_t>(dim)) {}
   void header(std::string_view h) { os_ << '\n' << h << '\n'; }
-  void raw(std::string_view key, const std::string& text) { os_ << key << " = " << text << '\n'; }
+  void raw(std::string_view key, const std::string& text) {
+    os_ << key << " = " << text;
+    if (!note_.empty()) os_ << "  # " << note_;
+    os_ << '\n';
+    note_.clear();
+  }
+  /// A comment for the next key's line.
+  void note(std::string text) { note_ = std::move(text); }
   void number(std::string_view key, double x) { raw(key, num(x)); }
   void integer(std::string_view key, int x) { raw(key, std::to_string(x)); }
   void boolean(std::string_view key, bool b) { raw(key, b ? "true" : "false"); }
@@ -71,6 +78,7 @@ class Writer {
   }
   std::size_t dim_;
   std::ostringstream os_;
+  std::string note_;
 };
 
 /// Writes one field of a section from `s`.
@@ -98,12 +106,40 @@ struct FieldWriter {
   }
 };
 
-/// The section's header and every field, but the method-specific keys of other methods.
+/// What a key of the schema takes: "required; dfsph only; (0, 1]; relaxed Jacobi factor".
 template <class S>
-void write_section(Writer& w, const detail::Section<S>& sec, const S& s, Method method) {
+std::string field_note(const detail::Field<S>& f) {
+  std::string n;
+  const auto add = [&](std::string_view part) { n += (n.empty() ? "" : "; ") + std::string(part); };
+  if (f.required) add("required");
+  if (f.only) add(std::string(to_string(*f.only)) + " only");
+  if (f.range.bounded())
+    add((f.when == detail::When::nonzero ? "0 or " : "") + detail::range_text(f.range) +
+        (f.when == detail::When::given ? " when given" : ""));
+  if (const auto c = std::get_if<detail::Choice<S>>(&f.member))
+    add("one of " + detail::join({c->names.begin(), c->names.end()}));
+  if (const auto c = std::get_if<detail::Choices<S>>(&f.member))
+    add("of " + detail::join({c->names.begin(), c->names.end()}));
+  add(f.help);
+  return n;
+}
+
+/// The section's header and every field, but the method-specific keys of other methods; with
+/// `annotate`, every field (an unset one as a comment), each with its field_note.
+template <class S>
+void write_section(Writer& w, const detail::Section<S>& sec, const S& s, Method method, bool annotate = false) {
   if (!sec.path.empty()) w.header("[" + std::string(sec.path) + "]");
-  for (const detail::Field<S>& f : sec.fields)
-    if (!f.only || *f.only == method) std::visit(FieldWriter<S>{w, f.key, s}, f.member);
+  for (const detail::Field<S>& f : sec.fields) {
+    if (f.only && *f.only != method && !annotate) continue;
+    if (!annotate) {
+      std::visit(FieldWriter<S>{w, f.key, s}, f.member);
+    } else if (const auto o = std::get_if<std::optional<double> S::*>(&f.member); o && !(s.**o)) {
+      w.comment(std::string(f.key) + ": not set; " + field_note(f));
+    } else {
+      w.note(field_note(f));
+      std::visit(FieldWriter<S>{w, f.key, s}, f.member);
+    }
+  }
 }
 
 void write_blocks(Writer& w, const Case& c) {
@@ -166,22 +202,36 @@ void write_probes(Writer& w, const Case& c) {
   }
 }
 
+/// The tables with fixed keys, in file order.
+void write_sections(Writer& w, const Case& c, bool annotate) {
+  const Method m = c.solver.method;
+  write_section(w, detail::top_section, c, m, annotate);
+  write_section(w, detail::fluid_section, c.fluid, m, annotate);
+  write_section(w, detail::viscosity_section, c.fluid.viscosity, m, annotate);
+  write_section(w, detail::surface_tension_section, c.fluid.surface_tension, m, annotate);
+  write_section(w, detail::particles_section, c.particles, m, annotate);
+  write_section(w, detail::domain_section, c.domain, m, annotate);
+  write_section(w, detail::solver_section, c.solver, m, annotate);
+  write_section(w, detail::time_section, c.time, m, annotate);
+  write_section(w, detail::output_section, c.output, m, annotate);
+  write_section(w, detail::probes_section, c, m, annotate);
+}
+
 }  // namespace
+
+std::string case_keys_toml() {
+  const Case c;
+  Writer w(c.dimension);
+  w.comment("unisph case keys: each with its default (a 2D case), range or words, and what it is.");
+  w.comment("[[block]], [[wall]] and [[probe]] entries are described in unisph/io/case.hpp.");
+  write_sections(w, c, true);
+  return w.text();
+}
 
 std::string to_toml(const Case& c) {
   Writer w(c.dimension);
   w.comment("unisph resolved case: every value explicit. Loading this file gives the same case.");
-  const Method m = c.solver.method;
-  write_section(w, detail::top_section, c, m);
-  write_section(w, detail::fluid_section, c.fluid, m);
-  write_section(w, detail::viscosity_section, c.fluid.viscosity, m);
-  write_section(w, detail::surface_tension_section, c.fluid.surface_tension, m);
-  write_section(w, detail::particles_section, c.particles, m);
-  write_section(w, detail::domain_section, c.domain, m);
-  write_section(w, detail::solver_section, c.solver, m);
-  write_section(w, detail::time_section, c.time, m);
-  write_section(w, detail::output_section, c.output, m);
-  write_section(w, detail::probes_section, c, m);
+  write_sections(w, c, false);
   write_blocks(w, c);
   write_walls(w, c);
   write_probes(w, c);

@@ -2,13 +2,16 @@
 /// case file in cases/.
 #include <algorithm>
 #include <filesystem>
+#include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "check.hpp"
 #include "unisph/io/case_loader.hpp"
 #include "unisph/kernel/cubic_spline.hpp"
 #include "unisph/kernel/wendland_c2.hpp"
+#include "unisph/solver/config.hpp"
 
 using namespace unisph::io;
 
@@ -288,6 +291,71 @@ TEST_CASE("defaults are resolved") {
   CHECK(d.solver.divergence_tolerance == 1e-4);
   const Case f = load_case_from_string(base + "[[probe]]\nkind = \"surge_front\"\nname = \"front\"\n", "t.toml");
   CHECK(f.probes.at(0).floor == 0.0 && f.probes.at(0).axis == 0);
+}
+
+TEST_CASE("the case uses the solver's enums and defaults") {
+  static_assert(std::is_same_v<Method, unisph::Method>);
+  static_assert(std::is_same_v<ViscosityModel, unisph::ViscosityModel>);
+  static_assert(std::is_same_v<SurfaceTensionModel, unisph::SurfaceTensionModel>);
+  const unisph::SolverConfig cfg;
+  const Case c;
+  CHECK(c.solver.omega == cfg.omega && c.solver.tolerance == cfg.tolerance);
+  CHECK(c.solver.divergence_tolerance == cfg.divergence_tolerance);
+  CHECK(c.solver.max_iterations == cfg.max_iterations && c.solver.min_iterations == cfg.min_iterations);
+  CHECK(c.solver.divergence_min_iterations == cfg.divergence_min_iterations);
+  CHECK(c.solver.warm_start == cfg.warm_start && c.solver.clamp_pressure == cfg.clamp_pressure);
+  CHECK(c.solver.boundary_pressure_gamma == cfg.boundary_gamma);
+  CHECK(c.time.cfl == cfg.cfl && c.time.dt_min == cfg.dt_min && c.time.dt_max == cfg.dt_max);
+  CHECK(c.gravity == cfg.gravity && c.gravity_ramp_time == cfg.gravity_ramp_time);
+  CHECK(c.fluid.viscosity.model == cfg.viscosity && c.fluid.surface_tension.model == cfg.surface_tension);
+  // One alpha: the case's default is the blended constraint's.
+  CHECK(c.solver.alpha == unisph::Blended{}.alpha && c.solver.alpha == 0.2);
+  // The solver's words are the case file's.
+  CHECK(std::string(unisph::to_string(Method::iisph_ric)) == "iisph-ric");
+  CHECK(load_case_from_string(base, "t.toml", {"solver.method=iisph-ric"}).solver.method == Method::iisph_ric);
+  CHECK(load_case_from_string(base, "t.toml", {"fluid.viscosity.model=xsph", "fluid.viscosity.value=0.5"})
+            .fluid.viscosity.model == ViscosityModel::xsph);
+}
+
+TEST_CASE("divergence_min_iterations resolves to min_iterations") {
+  const Case d = load_case_from_string(base, "t.toml", {"solver.method=dfsph", "solver.min_iterations=3"});
+  CHECK(d.solver.divergence_min_iterations == 3);
+  const Case i = load_case_from_string(base, "t.toml");
+  CHECK(i.solver.divergence_min_iterations == i.solver.min_iterations);
+  const Case g = load_case_from_string(base, "t.toml", {"solver.method=dfsph", "solver.divergence_min_iterations=1"});
+  CHECK(g.solver.divergence_min_iterations == 1);
+  CHECK(error_text(base, {"solver.method=dfsph", "solver.divergence_min_iterations=0"}) ==
+        "--set solver.divergence_min_iterations: 0 must be >= 1");
+  CHECK(error_text(base, {"solver.method=dfsph", "solver.divergence_min_iterations=200"}) ==
+        "--set solver.divergence_min_iterations: 200 exceeds solver.max_iterations (100)");
+}
+
+TEST_CASE("the key list comes from the schema") {
+  // The unknown-key report lists the table's keys in file order.
+  CHECK(has_issue(issues_of(base + "[solver]\nzzzzzz = 1\n"), "solver.zzzzzz",
+                  "valid: method, omega, tolerance, divergence_tolerance, max_iterations, min_iterations, "
+                  "divergence_min_iterations, alpha, warm_start, boundary_pressure_gamma, clamp_pressure"));
+  const std::string keys = case_keys_toml();
+  CHECK_MSG(keys.find("omega = 0.5  # (0, 1]; relaxed Jacobi factor\n") != std::string::npos, keys);
+  CHECK_MSG(keys.find("alpha = 0.2  # iisph-ric only; [0, 1]; ") != std::string::npos, keys);
+  CHECK_MSG(keys.find("method = \"iisph\"  # one of iisph, dfsph, iisph-ric; ") != std::string::npos, keys);
+  CHECK_MSG(keys.find("spacing = 0.0  # required; > 0; ") != std::string::npos, keys);
+  CHECK_MSG(keys.find("h_over_dx = 0.0  # 0 or [0.5, 4]; ") != std::string::npos, keys);
+  CHECK_MSG(keys.find("# dt_fixed: not set; > 0; ") != std::string::npos, keys);
+  CHECK_MSG(keys.find("every = 0.0  # > 0 when given; ") != std::string::npos, keys);
+  // Every line names a key with its note, and the listing is TOML: the keys of a valid case
+  // parse (its defaults, less the required values, are not a valid case on their own).
+  std::istringstream in(keys);
+  int lines = 0, keyed = 0;
+  for (std::string line; std::getline(in, line); ++lines)
+    if (line.find(" = ") != std::string::npos) {
+      ++keyed;
+      CHECK_MSG(line.find("  # ") != std::string::npos, line);
+    }
+  CHECK_MSG(keyed == 37, keyed << " keys in\n" << keys);
+  const auto issues = issues_of(keys);
+  for (const CaseIssue& i : issues) CHECK_MSG(i.message.find("unknown key") == std::string::npos, dump(issues));
+  CHECK_MSG(!issues.empty(), "the defaults alone are not a valid case");
 }
 
 TEST_CASE("to_toml round-trips") {
