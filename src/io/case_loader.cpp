@@ -12,6 +12,7 @@
 #include <optional>
 #include <sstream>
 #include <system_error>
+#include <type_traits>
 #include <variant>
 
 #include "case_internal.hpp"
@@ -23,131 +24,6 @@ namespace unisph::io {
 namespace {
 
 using namespace toml_reading;  // Reader, Node, Words, Diagnostics, Where, KeyPart
-
-/// Reports the keys of `t` not in `allowed`; one that is valid for another kind (in `all`) is
-/// explained with `kind_text` ("not used by a \"plane\" wall").
-void check_kind_keys(Reader& r, const Node& t, const Words& allowed, const Words& all,
-                     const std::string& kind_text) {
-  r.check_keys(t, allowed, [&](const std::string& k) {
-    return contains(all, k) ? "not used by " + kind_text : std::string();
-  });
-}
-
-Words operator+(Words a, const Words& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
-
-void read_block(Reader& r, const Node& b, FluidBlock& out) {
-  bool shape_ok = true;
-  std::string shape;
-  if (r.string(b, "shape", shape)) {
-    if (shape == "box") {
-      out.shape = BlockShape::box;
-    } else if (shape == "circle" || shape == "sphere") {
-      out.shape = BlockShape::sphere;
-    } else {
-      shape_ok = false;
-      r.diag().error(b.key("shape"), "unknown value \"" + shape + "\"; valid: box, circle, sphere");
-    }
-  } else if (r.has(b, "shape")) {
-    shape_ok = false;
-  }
-  const bool field_ok = !r.has(b, "initial_velocity") ||
-                        r.choice(b, "initial_velocity", words(velocity_field_names), out.initial_velocity);
-  const Words box{"min", "max"}, sphere{"center", "radius"};
-  const Words linear{"velocity", "velocity_gradient"}, tgv{"taylor_green"};
-  Words allowed{"shape", "initial_velocity"};
-  if (shape_ok) allowed = allowed + (out.shape == BlockShape::box ? box : sphere);
-  else allowed = allowed + box + sphere;
-  if (field_ok) allowed = allowed + (out.initial_velocity == VelocityField::linear ? linear : tgv);
-  else allowed = allowed + linear + tgv;
-  const std::string shape_text = out.shape == BlockShape::box ? "a box block"
-                                 : r.dim == 3                  ? "a sphere block"
-                                                               : "a circle block";
-  r.check_keys(b, allowed, [&](const std::string& k) {
-    if (contains(box, k) || contains(sphere, k)) return "not used by " + shape_text;
-    if (contains(linear, k) || contains(tgv, k))
-      return "not used with initial_velocity = \"" + std::string(to_string(out.initial_velocity)) + "\"";
-    return std::string();
-  });
-  if (shape_ok && out.shape == BlockShape::box) {
-    if (r.require(b, "min")) r.vec(b, "min", out.min);
-    if (r.require(b, "max")) r.vec(b, "max", out.max);
-  } else if (shape_ok) {
-    if (r.require(b, "center")) r.vec(b, "center", out.center);
-    if (r.require(b, "radius")) r.number(b, "radius", out.radius);
-  }
-  if (field_ok && out.initial_velocity == VelocityField::linear) {
-    r.vec(b, "velocity", out.velocity);
-    r.mat(b, "velocity_gradient", out.velocity_gradient);
-  } else if (field_ok) {
-    const Node tg = r.table(b, "taylor_green");
-    r.check_keys(tg, {"amplitude", "length"});
-    r.number(tg, "amplitude", out.taylor_green.amplitude);
-    r.number(tg, "length", out.taylor_green.length);
-  }
-}
-
-void read_wall(Reader& r, const Node& w, Wall& out) {
-  const bool kind_ok = r.require(w, "kind") && r.choice(w, "kind", words(wall_kind_names), out.kind);
-  const Words common{"kind", "velocity", "layers"}, tank{"min", "max", "open_top"}, plane{"point", "normal"};
-  const Words own = out.kind == WallKind::plane  ? plane
-                    : out.kind == WallKind::tank ? tank
-                                                 : Words{"min", "max"};
-  check_kind_keys(r, w, kind_ok ? common + own : common + tank + plane, common + tank + plane,
-                  "a \"" + std::string(to_string(out.kind)) + "\" wall");
-  r.vec(w, "velocity", out.velocity);
-  r.integer(w, "layers", out.layers);
-  if (!kind_ok) return;
-  if (out.kind == WallKind::plane) {
-    if (r.require(w, "point")) r.vec(w, "point", out.point);
-    if (r.require(w, "normal")) r.vec(w, "normal", out.normal);
-  } else {
-    if (r.require(w, "min")) r.vec(w, "min", out.min);
-    if (r.require(w, "max")) r.vec(w, "max", out.max);
-    if (out.kind == WallKind::tank) r.boolean(w, "open_top", out.open_top);
-  }
-}
-
-void read_probe(Reader& r, const Node& p, Probe& out) {
-  const bool kind_ok = r.require(p, "kind") && r.choice(p, "kind", words(probe_kind_names), out.kind);
-  if (r.require(p, "name")) r.string(p, "name", out.name);
-  const Words common{"kind", "name"}, point{"point"}, gauge{"x", "z"}, front{"axis", "floor"};
-  Words own = out.kind == ProbeKind::water_height  ? gauge
-              : out.kind == ProbeKind::surge_front ? front
-                                                   : point;
-  if (r.dim == 2 && out.kind == ProbeKind::water_height) own = {"x"};
-  r.check_keys(p, kind_ok ? common + own : common + point + gauge + front, [&](const std::string& k) {
-    if (k == "z" && r.dim == 2 && out.kind == ProbeKind::water_height) return std::string("not used in 2D");
-    if (contains(point + gauge + front, k))
-      return "not used by a \"" + std::string(to_string(out.kind)) + "\" probe";
-    return std::string();
-  });
-  if (!kind_ok) return;
-  switch (out.kind) {
-    case ProbeKind::pressure:
-    case ProbeKind::velocity:
-      if (r.require(p, "point")) r.vec(p, "point", out.point);
-      break;
-    case ProbeKind::water_height:
-      if (r.require(p, "x")) r.number(p, "x", out.x);
-      if (r.dim == 3 && r.require(p, "z")) r.number(p, "z", out.z);
-      break;
-    case ProbeKind::surge_front: {
-      std::string axis;
-      if (r.string(p, "axis", axis)) {
-        if (axis == "x") out.axis = 0;
-        else if (axis == "z" && r.dim != 2) out.axis = 2;
-        else
-          r.diag().error(p.key("axis"),
-                         "unknown value \"" + axis + "\"; valid: " + (r.dim == 2 ? "x" : "x, z"));
-      }
-      r.number(p, "floor", out.floor);
-      break;
-    }
-  }
-}
 
 /// Reads one field of a section into `s`; false when it is absent or bad.
 template <class S>
@@ -179,6 +55,29 @@ struct FieldReader {
       (s.*m).push_back(x);  // the names are checked in case_model.cpp; keeps indices aligned
     }
     return true;
+  }
+  bool operator()(Mat3 S::*m) { return r.mat(t, k, s.*m); }
+  bool operator()(TaylorGreen S::*m);
+  bool operator()(detail::ShapeWord) {
+    if constexpr (std::is_same_v<S, FluidBlock>) {
+      std::string shape;
+      if (!r.string(t, k, shape)) return false;
+      if (shape == "box" || shape == "circle" || shape == "sphere") {
+        s.shape = shape == "box" ? BlockShape::box : BlockShape::sphere;
+        return true;
+      }
+      r.diag().error(t.key(k), "unknown value \"" + shape + "\"; valid: box, circle, sphere");
+    }
+    return false;
+  }
+  bool operator()(detail::AxisWord) {
+    if constexpr (std::is_same_v<S, Probe>) {
+      std::string axis;
+      if (!r.string(t, k, axis)) return false;
+      if (axis == "x" || (axis == "z" && r.dim != 2)) return s.axis = axis == "x" ? 0 : 2, true;
+      r.diag().error(t.key(k), "unknown value \"" + axis + "\"; valid: " + (r.dim == 2 ? "x" : "x, z"));
+    }
+    return false;
   }
   bool operator()(const detail::Choice<S>& c) {
     int v = 0;
@@ -218,6 +117,62 @@ void read_section(Reader& r, const Node& t, const detail::Section<S>& sec, S& s)
   read_fields(r, t, sec, s);
 }
 
+/// A table inside an entry ([[block]]'s taylor_green).
+template <class S>
+bool FieldReader<S>::operator()(TaylorGreen S::*m) {
+  const Node sub = r.table(t, k);
+  read_section(r, sub, detail::taylor_green_section, s.*m);
+  return sub.v != nullptr;
+}
+
+/// One entry of an array of tables: its kind fields first, then the keys every entry has,
+/// then those of its kind. A key of another kind is reported as such (section.why_not); while a
+/// kind is bad, the keys of all its kinds are valid and none of them is read; so is a key that
+/// depends on the dimension while that is unknown (bad).
+template <class S>
+void read_entry(Reader& r, const Node& t, const detail::Section<S>& sec, S& s) {
+  std::vector<std::size_t> order;
+  for (int pass = 0; pass < 3; ++pass)
+    for (std::size_t i = 0; i < sec.fields.size(); ++i) {
+      const detail::Field<S>& f = sec.fields[i];
+      if ((pass == 0 && f.kind) || (pass == 1 && !f.kind && f.group < 0) || (pass == 2 && f.group >= 0))
+        order.push_back(i);
+    }
+  std::vector<bool> kind_ok(sec.fields.size(), true);
+  const auto skipped = [&](const detail::Field<S>& f) {
+    return f.group >= 0 && (!kind_ok[std::size_t(f.group)] || !f.used(s, r.dim) ||
+                            (r.dim == 0 && f.used(s, 2) != f.used(s, 3)));
+  };
+  Words allowed;
+  for (const std::size_t i : order) {
+    const detail::Field<S>& f = sec.fields[i];
+    if (f.kind) {
+      if (!f.required || r.require(t, f.key)) std::visit(FieldReader<S>{r, t, f.key, s}, f.member);
+      kind_ok[i] = (!f.required || r.has(t, f.key)) && !r.diag().bad(t.key(f.key));
+    }
+    if (!(f.group >= 0 && kind_ok[std::size_t(f.group)] && !f.used(s, r.dim))) allowed.push_back(f.key);
+  }
+  r.check_keys(t, allowed, [&](const std::string& key) {
+    for (const detail::Field<S>& f : sec.fields)
+      if (f.key == key) return sec.why_not(s, r.dim, f);
+    return std::string();
+  });
+  for (const std::size_t i : order) {
+    const detail::Field<S>& f = sec.fields[i];
+    if (f.kind || skipped(f) || (f.required && !r.require(t, f.key))) continue;
+    std::visit(FieldReader<S>{r, t, f.key, s}, f.member);
+  }
+}
+
+/// `[[key]]` entries, each read into a new element of `out`.
+template <class S>
+void read_entries(Reader& r, const Node& top, const detail::Section<S>& sec, std::vector<S>& out) {
+  for (const Node& e : r.table_array(top, sec.path)) {
+    out.emplace_back();
+    if (e.v != nullptr) read_entry(r, e, sec, out.back());
+  }
+}
+
 /// The top-level keys: the dimension first, which sets the length of every vector after it.
 void read_top(Reader& r, const Node& top, Case& c) {
   const auto& sec = detail::top_section;
@@ -240,22 +195,13 @@ void read_case(const toml::value& root, Case& c, Diagnostics& d) {
   read_section(r, r.table(fluid, "surface_tension"), detail::surface_tension_section, c.fluid.surface_tension);
   read_section(r, r.table(top, "particles"), detail::particles_section, c.particles);
   read_section(r, r.table(top, "domain"), detail::domain_section, c.domain);
-  for (const Node& b : r.table_array(top, "block")) {
-    c.blocks.emplace_back();
-    if (b.v != nullptr) read_block(r, b, c.blocks.back());
-  }
-  for (const Node& w : r.table_array(top, "wall")) {
-    c.walls.emplace_back();
-    if (w.v != nullptr) read_wall(r, w, c.walls.back());
-  }
+  read_entries(r, top, detail::block_section, c.blocks);
+  read_entries(r, top, detail::wall_section, c.walls);
   read_section(r, r.table(top, "solver"), detail::solver_section, c.solver);
   read_section(r, r.table(top, "time"), detail::time_section, c.time);
   read_section(r, r.table(top, "output"), detail::output_section, c.output);
   read_section(r, r.table(top, "probes"), detail::probes_section, c);
-  for (const Node& p : r.table_array(top, "probe")) {
-    c.probes.emplace_back();
-    if (p.v != nullptr) read_probe(r, p, c.probes.back());
-  }
+  read_entries(r, top, detail::probe_section, c.probes);
 }
 
 // ---- Overrides --------------------------------------------------------------------------

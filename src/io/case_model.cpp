@@ -60,10 +60,10 @@ struct Checker {
 
 /// The range checks of a section's table, in table order.
 template <class S>
-void check_ranges(Checker& k, const Section<S>& sec, const S& s) {
+void check_ranges(Checker& k, const Section<S>& sec, const S& s, const std::string& path) {
   for (const Field<S>& f : sec.fields) {
     if (!f.range.bounded()) continue;
-    const std::string key = sec.key(f.key);
+    const std::string key = path.empty() ? std::string(f.key) : path + "." + std::string(f.key);
     std::optional<double> x;
     if (const auto m = std::get_if<double S::*>(&f.member)) x = s.**m;
     else if (const auto i = std::get_if<int S::*>(&f.member)) x = s.**i;
@@ -71,6 +71,10 @@ void check_ranges(Checker& k, const Section<S>& sec, const S& s) {
     if (!x || (f.when == When::given && !k.d.was_given(key)) || (f.when == When::nonzero && *x == 0.0)) continue;
     k.in(key, *x, f.range);
   }
+}
+template <class S>
+void check_ranges(Checker& k, const Section<S>& sec, const S& s) {
+  check_ranges(k, sec, s, std::string(sec.path));
 }
 
 void check_fluid(Checker& k) {
@@ -128,7 +132,7 @@ void check_walls(Checker& k, bool domain_ok) {
   for (std::size_t j = 0; j < c.walls.size(); ++j) {
     Wall& w = c.walls[j];
     const std::string key = "wall[" + std::to_string(j) + "]";
-    k.in(key + ".layers", w.layers, closed(0, 10));  // 0: auto
+    check_ranges(k, wall_section, w, key);  // layers 0: auto
     if (w.layers == 0) w.layers = auto_layers;
     if (k.d.bad_here(key) || k.d.bad(key + ".kind") || k.dim == 0) continue;
     if (w.kind == WallKind::plane) {

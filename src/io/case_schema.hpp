@@ -62,10 +62,17 @@ struct Choices {
   void (*set)(S&, const std::vector<int>&) = nullptr;
 };
 
+/// A block's shape: "box", or "circle" / "sphere" (the same shape; written as the word of the
+/// case's dimension).
+struct ShapeWord {};
+/// A surge-front probe's axis, an index 0 or 2 read and written as "x" or "z" (3D only).
+struct AxisWord {};
+
 template <class S>
 using Member = std::variant<double S::*, int S::*, bool S::*, std::string S::*, Vec3 S::*,
                             std::array<bool, 3> S::*, std::optional<double> S::*,
-                            std::vector<std::string> S::*, Choice<S>, Choices<S>>;
+                            std::vector<std::string> S::*, Mat3 S::*, TaylorGreen S::*, Choice<S>,
+                            Choices<S>, ShapeWord, AxisWord>;
 
 /// One key of a table whose values fill the struct S.
 template <class S>
@@ -77,6 +84,12 @@ struct Field {
   When when = When::always;
   bool required = false;
   std::optional<Method> only{};  ///< a method-specific key: accepted and written for this method only
+  /// Entries of an array of tables: a kind field (read first; the keys of the others depend on
+  /// it), or the index of the kind field this key depends on (-1: every entry has it) and
+  /// whether the entry's kind uses it.
+  bool kind = false;
+  int group = -1;
+  bool (*used)(const S&, int dim) = nullptr;
 };
 
 /// One table: its dotted path ("" for the top level), its keys, and the names of the tables and
@@ -86,6 +99,8 @@ struct Section {
   std::string_view path;
   std::span<const Field<S>> fields;
   std::span<const std::string_view> tables{};
+  /// Arrays of tables: why an entry does not take the key `f` ("not used by a \"plane\" wall").
+  std::string (*why_not)(const S&, int dim, const Field<S>& f) = nullptr;
   std::string key(std::string_view k) const {
     return path.empty() ? std::string(k) : std::string(path) + "." + std::string(k);
   }
@@ -222,6 +237,87 @@ inline const std::array<Field<Case>, 1> probes_fields{{
      .range = non_negative},
 }};
 inline const Section<Case> probes_section{"probes", probes_fields};
+
+// ---- Arrays of tables: the keys of an entry depend on its kind ----------------------------
+
+inline const std::array<Field<TaylorGreen>, 2> taylor_green_fields{{
+    {.key = "amplitude", .member = &TaylorGreen::amplitude, .help = "U [m/s], != 0"},
+    {.key = "length", .member = &TaylorGreen::length, .help = "L [m], > 0: the period of the field"},
+}};
+inline const Section<TaylorGreen> taylor_green_section{"taylor_green", taylor_green_fields};
+
+inline bool is_box(const FluidBlock& b, int) { return b.shape == BlockShape::box; }
+inline bool is_sphere(const FluidBlock& b, int) { return b.shape == BlockShape::sphere; }
+inline bool is_linear(const FluidBlock& b, int) { return b.initial_velocity == VelocityField::linear; }
+inline bool is_taylor_green(const FluidBlock& b, int) { return b.initial_velocity == VelocityField::taylor_green; }
+std::string block_why_not(const FluidBlock& b, int dim, const Field<FluidBlock>& f);
+
+inline const std::array<Field<FluidBlock>, 9> block_fields{{
+    {.key = "shape", .member = ShapeWord{}, .help = "box, circle or sphere", .kind = true},
+    {.key = "min", .member = &FluidBlock::min, .help = "box: lower corner [m]", .required = true, .group = 0,
+     .used = is_box},
+    {.key = "max", .member = &FluidBlock::max, .help = "box: upper corner [m]; extent >= dx", .required = true,
+     .group = 0, .used = is_box},
+    {.key = "center", .member = &FluidBlock::center, .help = "sphere: [m]", .required = true, .group = 0,
+     .used = is_sphere},
+    {.key = "radius", .member = &FluidBlock::radius, .help = "sphere: [m], >= dx / 2", .required = true,
+     .group = 0, .used = is_sphere},
+    {.key = "initial_velocity", .member = choice<&FluidBlock::initial_velocity>(velocity_field_names),
+     .help = "the initial velocity field", .kind = true},
+    {.key = "velocity", .member = &FluidBlock::velocity, .help = "linear: constant part [m/s]", .group = 5,
+     .used = is_linear},
+    {.key = "velocity_gradient", .member = &FluidBlock::velocity_gradient, .help = "linear: [1/s], absolute x",
+     .group = 5, .used = is_linear},
+    {.key = "taylor_green", .member = &FluidBlock::taylor_green, .help = "taylor_green: { amplitude, length }",
+     .group = 5, .used = is_taylor_green},
+}};
+inline const Section<FluidBlock> block_section{"block", block_fields, {}, block_why_not};
+
+inline bool is_plane(const Wall& w, int) { return w.kind == WallKind::plane; }
+inline bool is_not_plane(const Wall& w, int) { return w.kind != WallKind::plane; }
+inline bool is_tank(const Wall& w, int) { return w.kind == WallKind::tank; }
+std::string wall_why_not(const Wall& w, int dim, const Field<Wall>& f);
+
+inline const std::array<Field<Wall>, 8> wall_fields{{
+    {.key = "kind", .member = choice<&Wall::kind>(wall_kind_names), .help = "tank, plane or box", .required = true,
+     .kind = true},
+    {.key = "min", .member = &Wall::min, .help = "tank, box: lower corner [m]", .required = true, .group = 0,
+     .used = is_not_plane},
+    {.key = "max", .member = &Wall::max, .help = "tank, box: upper corner [m]", .required = true, .group = 0,
+     .used = is_not_plane},
+    {.key = "open_top", .member = &Wall::open_top, .help = "tank: no wall on the +y face", .group = 0,
+     .used = is_tank},
+    {.key = "point", .member = &Wall::point, .help = "plane: a point on the wall [m]", .required = true,
+     .group = 0, .used = is_plane},
+    {.key = "normal", .member = &Wall::normal, .help = "plane: towards the fluid, nonzero", .required = true,
+     .group = 0, .used = is_plane},
+    {.key = "velocity", .member = &Wall::velocity, .help = "prescribed wall velocity [m/s]"},
+    {.key = "layers", .member = &Wall::layers, .help = "sample layers; 0: ceil(kernel support / dx)",
+     .range = closed(0, 10)},
+}};
+inline const Section<Wall> wall_section{"wall", wall_fields, {}, wall_why_not};
+
+inline bool samples_point(const Probe& p, int) { return p.kind == ProbeKind::pressure || p.kind == ProbeKind::velocity; }
+inline bool is_gauge(const Probe& p, int) { return p.kind == ProbeKind::water_height; }
+inline bool is_gauge_3d(const Probe& p, int dim) { return p.kind == ProbeKind::water_height && dim != 2; }
+inline bool is_front(const Probe& p, int) { return p.kind == ProbeKind::surge_front; }
+std::string probe_why_not(const Probe& p, int dim, const Field<Probe>& f);
+
+inline const std::array<Field<Probe>, 7> probe_fields{{
+    {.key = "kind", .member = choice<&Probe::kind>(probe_kind_names), .help = "what is sampled", .required = true,
+     .kind = true},
+    {.key = "name", .member = &Probe::name, .help = "unique, [A-Za-z0-9_.-]+", .required = true},
+    {.key = "point", .member = &Probe::point, .help = "pressure, velocity: inside the domain [m]",
+     .required = true, .group = 0, .used = samples_point},
+    {.key = "x", .member = &Probe::x, .help = "water_height: gauge x [m]", .required = true, .group = 0,
+     .used = is_gauge},
+    {.key = "z", .member = &Probe::z, .help = "water_height, 3D: gauge z [m]", .required = true, .group = 0,
+     .used = is_gauge_3d},
+    {.key = "axis", .member = AxisWord{}, .help = "surge_front: x, or z in 3D", .group = 0, .used = is_front},
+    {.key = "floor", .member = &Probe::floor, .help = "surge_front: floor y [m]; default: the first tank's",
+     .group = 0, .used = is_front},
+}};
+inline const Section<Probe> probe_section{"probe", probe_fields, {}, probe_why_not};
 
 /// The valid keys of a section: its fields, then its tables.
 template <class S>

@@ -2,6 +2,7 @@
 /// layout is stable and every number is the shortest text that reads back to the same double.
 #include <cstdio>
 #include <sstream>
+#include <type_traits>
 #include <variant>
 
 #include "case_internal.hpp"
@@ -87,6 +88,7 @@ struct FieldWriter {
   Writer& w;
   std::string_view k;
   const S& s;
+  int dim;
 
   void operator()(double S::*m) const { w.number(k, s.*m); }
   void operator()(int S::*m) const { w.integer(k, s.*m); }
@@ -99,6 +101,20 @@ struct FieldWriter {
   }
   void operator()(std::vector<std::string> S::*m) const {
     w.strings(k, s.*m, [](const std::string& f) { return std::string_view(f); });
+  }
+  void operator()(Mat3 S::*m) const { w.mat(k, s.*m); }
+  void operator()(TaylorGreen S::*m) const {  // an inline table
+    std::string text;
+    for (const auto& f : detail::taylor_green_fields)
+      text += (text.empty() ? "{ " : ", ") + std::string(f.key) + " = " + num((s.*m).*std::get<double TaylorGreen::*>(f.member));
+    w.raw(k, text + " }");
+  }
+  void operator()(detail::ShapeWord) const {
+    if constexpr (std::is_same_v<S, FluidBlock>)
+      w.string(k, s.shape == BlockShape::box ? "box" : dim == 2 ? "circle" : "sphere");
+  }
+  void operator()(detail::AxisWord) const {
+    if constexpr (std::is_same_v<S, Probe>) w.string(k, s.axis == 2 ? "z" : "x");
   }
   void operator()(const detail::Choice<S>& c) const { w.string(k, c.names[static_cast<std::size_t>(c.get(s))]); }
   void operator()(const detail::Choices<S>& c) const {
@@ -124,97 +140,39 @@ std::string field_note(const detail::Field<S>& f) {
   return n;
 }
 
-/// The section's header and every field, but the method-specific keys of other methods; with
-/// `annotate`, every field (an unset one as a comment), each with its field_note.
+/// The section's header and every field, but the method-specific keys of other methods and
+/// (an entry of an array of tables) the keys its kind does not use; with `annotate`, every
+/// field (an unset one as a comment), each with its field_note.
 template <class S>
-void write_section(Writer& w, const detail::Section<S>& sec, const S& s, Method method, bool annotate = false) {
-  if (!sec.path.empty()) w.header("[" + std::string(sec.path) + "]");
+void write_section(Writer& w, const detail::Section<S>& sec, const S& s, const Case& c, bool annotate = false) {
+  if (sec.why_not != nullptr) w.header("[[" + std::string(sec.path) + "]]");
+  else if (!sec.path.empty()) w.header("[" + std::string(sec.path) + "]");
   for (const detail::Field<S>& f : sec.fields) {
-    if (f.only && *f.only != method && !annotate) continue;
+    if (f.only && *f.only != c.solver.method && !annotate) continue;
+    if (f.group >= 0 && !f.used(s, c.dimension) && !annotate) continue;
     if (!annotate) {
-      std::visit(FieldWriter<S>{w, f.key, s}, f.member);
+      std::visit(FieldWriter<S>{w, f.key, s, c.dimension}, f.member);
     } else if (const auto o = std::get_if<std::optional<double> S::*>(&f.member); o && !(s.**o)) {
       w.comment(std::string(f.key) + ": not set; " + field_note(f));
     } else {
       w.note(field_note(f));
-      std::visit(FieldWriter<S>{w, f.key, s}, f.member);
-    }
-  }
-}
-
-void write_blocks(Writer& w, const Case& c) {
-  for (const FluidBlock& b : c.blocks) {
-    w.header("[[block]]");
-    if (b.shape == BlockShape::box) {
-      w.string("shape", "box");
-      w.vec("min", b.min);
-      w.vec("max", b.max);
-    } else {
-      w.string("shape", c.dimension == 2 ? "circle" : "sphere");
-      w.vec("center", b.center);
-      w.number("radius", b.radius);
-    }
-    w.string("initial_velocity", to_string(b.initial_velocity));
-    if (b.initial_velocity == VelocityField::linear) {
-      w.vec("velocity", b.velocity);
-      w.mat("velocity_gradient", b.velocity_gradient);
-    } else {
-      w.raw("taylor_green", "{ amplitude = " + num(b.taylor_green.amplitude) +
-                                ", length = " + num(b.taylor_green.length) + " }");
-    }
-  }
-}
-
-void write_walls(Writer& w, const Case& c) {
-  for (const Wall& x : c.walls) {
-    w.header("[[wall]]");
-    w.string("kind", to_string(x.kind));
-    if (x.kind == WallKind::plane) {
-      w.vec("point", x.point);
-      w.vec("normal", x.normal);
-    } else {
-      w.vec("min", x.min);
-      w.vec("max", x.max);
-      if (x.kind == WallKind::tank) w.boolean("open_top", x.open_top);
-    }
-    w.vec("velocity", x.velocity);
-    w.integer("layers", x.layers);
-  }
-}
-
-void write_probes(Writer& w, const Case& c) {
-  for (const Probe& p : c.probes) {
-    w.header("[[probe]]");
-    w.string("kind", to_string(p.kind));
-    w.string("name", p.name);
-    switch (p.kind) {
-      case ProbeKind::pressure:
-      case ProbeKind::velocity: w.vec("point", p.point); break;
-      case ProbeKind::water_height:
-        w.number("x", p.x);
-        if (c.dimension == 3) w.number("z", p.z);
-        break;
-      case ProbeKind::surge_front:
-        w.string("axis", p.axis == 2 ? "z" : "x");
-        w.number("floor", p.floor);
-        break;
+      std::visit(FieldWriter<S>{w, f.key, s, c.dimension}, f.member);
     }
   }
 }
 
 /// The tables with fixed keys, in file order.
 void write_sections(Writer& w, const Case& c, bool annotate) {
-  const Method m = c.solver.method;
-  write_section(w, detail::top_section, c, m, annotate);
-  write_section(w, detail::fluid_section, c.fluid, m, annotate);
-  write_section(w, detail::viscosity_section, c.fluid.viscosity, m, annotate);
-  write_section(w, detail::surface_tension_section, c.fluid.surface_tension, m, annotate);
-  write_section(w, detail::particles_section, c.particles, m, annotate);
-  write_section(w, detail::domain_section, c.domain, m, annotate);
-  write_section(w, detail::solver_section, c.solver, m, annotate);
-  write_section(w, detail::time_section, c.time, m, annotate);
-  write_section(w, detail::output_section, c.output, m, annotate);
-  write_section(w, detail::probes_section, c, m, annotate);
+  write_section(w, detail::top_section, c, c, annotate);
+  write_section(w, detail::fluid_section, c.fluid, c, annotate);
+  write_section(w, detail::viscosity_section, c.fluid.viscosity, c, annotate);
+  write_section(w, detail::surface_tension_section, c.fluid.surface_tension, c, annotate);
+  write_section(w, detail::particles_section, c.particles, c, annotate);
+  write_section(w, detail::domain_section, c.domain, c, annotate);
+  write_section(w, detail::solver_section, c.solver, c, annotate);
+  write_section(w, detail::time_section, c.time, c, annotate);
+  write_section(w, detail::output_section, c.output, c, annotate);
+  write_section(w, detail::probes_section, c, c, annotate);
 }
 
 }  // namespace
@@ -223,8 +181,11 @@ std::string case_keys_toml() {
   const Case c;
   Writer w(c.dimension);
   w.comment("unisph case keys: each with its default (a 2D case), range or words, and what it is.");
-  w.comment("[[block]], [[wall]] and [[probe]] entries are described in unisph/io/case.hpp.");
+  w.comment("An entry of [[block]], [[wall]] or [[probe]] takes the keys of its kind.");
   write_sections(w, c, true);
+  write_section(w, detail::block_section, FluidBlock{}, c, true);
+  write_section(w, detail::wall_section, Wall{}, c, true);
+  write_section(w, detail::probe_section, Probe{}, c, true);
   return w.text();
 }
 
@@ -232,9 +193,9 @@ std::string to_toml(const Case& c) {
   Writer w(c.dimension);
   w.comment("unisph resolved case: every value explicit. Loading this file gives the same case.");
   write_sections(w, c, false);
-  write_blocks(w, c);
-  write_walls(w, c);
-  write_probes(w, c);
+  for (const FluidBlock& b : c.blocks) write_section(w, detail::block_section, b, c);
+  for (const Wall& x : c.walls) write_section(w, detail::wall_section, x, c);
+  for (const Probe& p : c.probes) write_section(w, detail::probe_section, p, c);
   return w.text();
 }
 

@@ -352,9 +352,14 @@ TEST_CASE("the key list comes from the schema") {
       ++keyed;
       CHECK_MSG(line.find("  # ") != std::string::npos, line);
     }
-  CHECK_MSG(keyed == 37, keyed << " keys in\n" << keys);
+  CHECK_MSG(keys.find("[[wall]]\nkind = \"tank\"  # required; one of tank, plane, box; ") != std::string::npos, keys);
+  CHECK_MSG(keys.find("layers = 0  # [0, 10]; ") != std::string::npos, keys);
+  CHECK_MSG(keys.find("taylor_green = { amplitude = 1.0, length = 1.0 }  # ") != std::string::npos, keys);
+  CHECK_MSG(keyed == 37 + 9 + 8 + 7, keyed << " keys in\n" << keys);
   const auto issues = issues_of(keys);
-  for (const CaseIssue& i : issues) CHECK_MSG(i.message.find("unknown key") == std::string::npos, dump(issues));
+  for (const CaseIssue& i : issues)
+    CHECK_MSG(i.message.find("unknown key") == std::string::npos && i.message.find("expected") == std::string::npos,
+              dump(issues));
   CHECK_MSG(!issues.empty(), "the defaults alone are not a valid case");
 }
 

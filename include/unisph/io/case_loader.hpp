@@ -51,10 +51,9 @@ Case load_case_from_string(std::string_view text, std::string_view display_name,
 /// writes as `case.resolved.toml` so that a run can be repeated exactly.
 std::string to_toml(const Case& c);
 
-/// Every key of the tables with fixed keys (the top level, [fluid], [fluid.viscosity],
-/// [fluid.surface_tension], [particles], [domain], [solver], [time], [output], [probes]) as a
-/// TOML file of their defaults, each line commented with what it takes (required, the method
-/// it belongs to, its range or words) and what it is. It comes from the description the loader
+/// Every key of a case file as TOML: the tables with their defaults, then one entry of each
+/// of [[block]], [[wall]] and [[probe]] with every key of every kind, each line commented with
+/// what it takes (required, the method it belongs to, its range or words) and what it is. It comes from the description the loader
 /// reads and checks against and to_toml writes from, so it cannot disagree with them.
 std::string case_keys_toml();
 
