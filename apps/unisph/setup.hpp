@@ -10,8 +10,9 @@
 namespace unisph::cli {
 
 /// The SolverConfig of a resolved case: every [solver], [time] and [fluid] value is mapped
-/// (the method and the fluid models are the solver's enums already; boundary_pressure_gamma -> boundary_gamma, clamp_pressure, viscosity.no_slip ->
-/// wall_no_slip, time.dt_fixed unset -> 0).
+/// (the method and the fluid models are the solver's enums already; boundary_pressure_gamma
+/// -> boundary_gamma, clamp_pressure, viscosity.no_slip -> wall_no_slip, time.dt_fixed unset
+/// -> 0).
 SolverConfig solver_config(const io::Case& c);
 
 /// The output.fields names that exist for a method: acceleration, neighbors and a_ii always;

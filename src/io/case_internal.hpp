@@ -1,7 +1,8 @@
 #pragma once
 /// Private to src/io: what the TOML reader (case_loader.cpp, the only toml11 translation
 /// unit) shares with the checks and resolution (case_model.cpp), the text helpers
-/// (case_text.cpp) and the writer (case_writer.cpp), none of which sees a TOML type.
+/// (case_text.cpp) and the writer (case_writer.cpp), none of which sees a TOML type. The keys
+/// of every table, their ranges and help are in case_schema.hpp.
 #include <map>
 #include <string>
 #include <string_view>

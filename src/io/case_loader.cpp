@@ -1,8 +1,8 @@
 /// Case file reading: the only translation unit that includes toml11 (it compiles slowly).
 /// Here: TOML syntax, `--set` overrides, unknown keys, types, enum words and vector lengths,
-/// and where every value came from; the typed TOML access itself is in toml_reader.hpp. The
-/// checks on values (ranges, geometry, consistency) and the resolved defaults are in
-/// case_model.cpp, on the plain structs.
+/// and where every value came from, reading each table as its description in case_schema.hpp
+/// says; the typed TOML access itself is in toml_reader.hpp. The checks on values (ranges,
+/// geometry, consistency) and the resolved defaults are in case_model.cpp, on the plain structs.
 #include <toml.hpp>
 
 #include <algorithm>

@@ -1,16 +1,19 @@
 #pragma once
-/// Private to src/io: the one description of every table of a case file with fixed keys (the
-/// top level, [fluid], [fluid.viscosity], [fluid.surface_tension], [particles], [domain],
-/// [solver], [time], [output], [probes]). A section lists its keys in file order, each with the
-/// Case member it fills, its valid range, when the range applies, whether it is required, the
-/// method it belongs to, and a line of help. Its default is the member's initialiser in
-/// case.hpp (which takes the solver's values from SolverConfig); nothing here repeats one.
+/// Private to src/io: the one description of every table of a case file: the top level,
+/// [fluid], [fluid.viscosity], [fluid.surface_tension], [particles], [domain], [solver], [time],
+/// [output], [probes], and the entries of [[block]] (with its taylor_green table), [[wall]] and
+/// [[probe]]. A section lists its keys in file order, each with the Case member it fills, its
+/// valid range and when that applies, whether it is required, the method it belongs to, the
+/// kind field it depends on (arrays of tables), and a line of help. Its default is the
+/// member's initialiser in case.hpp (which takes the solver's values from SolverConfig);
+/// nothing here repeats one.
 ///
 /// One table drives the reader (types, required keys, the unknown-key report with its list of
-/// valid keys: case_loader.cpp), the range checks (case_model.cpp), the resolved-case writer
-/// (case_writer.cpp) and so `unisph check`'s messages. Model: pbrt-v4's ParameterDictionary,
-/// whose ReportUnused is our unknown-key report. The arrays of tables ([[block]], [[wall]],
-/// [[probe]]), whose keys depend on the entry's kind, are read and written by hand.
+/// valid keys and, for a key of another kind, the reason: case_loader.cpp), the range checks
+/// (case_model.cpp), the resolved-case writer and the key listing (case_writer.cpp), and so
+/// `unisph check`'s messages. Model: pbrt-v4's ParameterDictionary, whose ReportUnused is our
+/// unknown-key report. Rules between keys (geometry, a model's value, iteration bounds) stay
+/// code in case_model.cpp.
 #include <array>
 #include <cmath>
 #include <optional>
