@@ -1,18 +1,22 @@
 /// Case file reading: the only translation unit that includes toml11 (it compiles slowly).
 /// Here: TOML syntax, `--set` overrides, unknown keys, types, enum words and vector lengths,
-/// and where every value came from; the typed TOML access itself is in toml_reader.hpp. The
-/// checks on values (ranges, geometry, consistency) and the resolved defaults are in
-/// case_model.cpp, on the plain structs.
+/// and where every value came from, reading each table as its description in case_schema.hpp
+/// says; the typed TOML access itself is in toml_reader.hpp. The checks on values (ranges,
+/// geometry, consistency) and the resolved defaults are in case_model.cpp, on the plain structs.
 #include <toml.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <fstream>
 #include <iterator>
 #include <optional>
 #include <sstream>
 #include <system_error>
+#include <type_traits>
+#include <variant>
 
 #include "case_internal.hpp"
+#include "case_schema.hpp"
 #include "toml_reader.hpp"
 #include "unisph/io/case_loader.hpp"
 
@@ -21,230 +25,183 @@ namespace {
 
 using namespace toml_reading;  // Reader, Node, Words, Diagnostics, Where, KeyPart
 
-/// Reports the keys of `t` not in `allowed`; one that is valid for another kind (in `all`) is
-/// explained with `kind_text` ("not used by a \"plane\" wall").
-void check_kind_keys(Reader& r, const Node& t, const Words& allowed, const Words& all,
-                     const std::string& kind_text) {
-  r.check_keys(t, allowed, [&](const std::string& k) {
-    return contains(all, k) ? "not used by " + kind_text : std::string();
-  });
-}
+/// Reads one field of a section into `s`; false when it is absent or bad.
+template <class S>
+struct FieldReader {
+  Reader& r;
+  const Node& t;
+  std::string_view k;
+  S& s;
 
-Words operator+(Words a, const Words& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
-
-void read_block(Reader& r, const Node& b, FluidBlock& out) {
-  bool shape_ok = true;
-  std::string shape;
-  if (r.string(b, "shape", shape)) {
-    if (shape == "box") {
-      out.shape = BlockShape::box;
-    } else if (shape == "circle" || shape == "sphere") {
-      out.shape = BlockShape::sphere;
-    } else {
-      shape_ok = false;
-      r.diag().error(b.key("shape"), "unknown value \"" + shape + "\"; valid: box, circle, sphere");
+  bool operator()(double S::*m) { return r.number(t, k, s.*m); }
+  bool operator()(int S::*m) { return r.integer(t, k, s.*m); }
+  bool operator()(bool S::*m) { return r.boolean(t, k, s.*m); }
+  bool operator()(std::string S::*m) { return r.string(t, k, s.*m); }
+  bool operator()(Vec3 S::*m) { return r.vec(t, k, s.*m); }
+  bool operator()(std::array<bool, 3> S::*m) { return r.bools(t, k, s.*m); }
+  bool operator()(std::optional<double> S::*m) {
+    double x = 0.0;
+    if (!r.number(t, k, x)) return false;
+    s.*m = x;
+    return true;
+  }
+  bool operator()(std::vector<std::string> S::*m) {
+    const toml::array* a = r.array(t, k, "an array of strings");
+    if (a == nullptr) return false;
+    (s.*m).clear();
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      std::string x;
+      r.string_value((*a)[i], item(i), x);
+      (s.*m).push_back(x);  // the names are checked in case_model.cpp; keeps indices aligned
     }
-  } else if (r.has(b, "shape")) {
-    shape_ok = false;
+    return true;
   }
-  const bool field_ok = !r.has(b, "initial_velocity") ||
-                        r.choice(b, "initial_velocity", words(velocity_field_names), out.initial_velocity);
-  const Words box{"min", "max"}, sphere{"center", "radius"};
-  const Words linear{"velocity", "velocity_gradient"}, tgv{"taylor_green"};
-  Words allowed{"shape", "initial_velocity"};
-  if (shape_ok) allowed = allowed + (out.shape == BlockShape::box ? box : sphere);
-  else allowed = allowed + box + sphere;
-  if (field_ok) allowed = allowed + (out.initial_velocity == VelocityField::linear ? linear : tgv);
-  else allowed = allowed + linear + tgv;
-  const std::string shape_text = out.shape == BlockShape::box ? "a box block"
-                                 : r.dim == 3                  ? "a sphere block"
-                                                               : "a circle block";
-  r.check_keys(b, allowed, [&](const std::string& k) {
-    if (contains(box, k) || contains(sphere, k)) return "not used by " + shape_text;
-    if (contains(linear, k) || contains(tgv, k))
-      return "not used with initial_velocity = \"" + std::string(to_string(out.initial_velocity)) + "\"";
-    return std::string();
-  });
-  if (shape_ok && out.shape == BlockShape::box) {
-    if (r.require(b, "min")) r.vec(b, "min", out.min);
-    if (r.require(b, "max")) r.vec(b, "max", out.max);
-  } else if (shape_ok) {
-    if (r.require(b, "center")) r.vec(b, "center", out.center);
-    if (r.require(b, "radius")) r.number(b, "radius", out.radius);
-  }
-  if (field_ok && out.initial_velocity == VelocityField::linear) {
-    r.vec(b, "velocity", out.velocity);
-    r.mat(b, "velocity_gradient", out.velocity_gradient);
-  } else if (field_ok) {
-    const Node tg = r.table(b, "taylor_green");
-    r.check_keys(tg, {"amplitude", "length"});
-    r.number(tg, "amplitude", out.taylor_green.amplitude);
-    r.number(tg, "length", out.taylor_green.length);
-  }
-}
-
-void read_wall(Reader& r, const Node& w, Wall& out) {
-  const bool kind_ok = r.require(w, "kind") && r.choice(w, "kind", words(wall_kind_names), out.kind);
-  const Words common{"kind", "velocity", "layers"}, tank{"min", "max", "open_top"}, plane{"point", "normal"};
-  const Words own = out.kind == WallKind::plane  ? plane
-                    : out.kind == WallKind::tank ? tank
-                                                 : Words{"min", "max"};
-  check_kind_keys(r, w, kind_ok ? common + own : common + tank + plane, common + tank + plane,
-                  "a \"" + std::string(to_string(out.kind)) + "\" wall");
-  r.vec(w, "velocity", out.velocity);
-  r.integer(w, "layers", out.layers);
-  if (!kind_ok) return;
-  if (out.kind == WallKind::plane) {
-    if (r.require(w, "point")) r.vec(w, "point", out.point);
-    if (r.require(w, "normal")) r.vec(w, "normal", out.normal);
-  } else {
-    if (r.require(w, "min")) r.vec(w, "min", out.min);
-    if (r.require(w, "max")) r.vec(w, "max", out.max);
-    if (out.kind == WallKind::tank) r.boolean(w, "open_top", out.open_top);
-  }
-}
-
-void read_probe(Reader& r, const Node& p, Probe& out) {
-  const bool kind_ok = r.require(p, "kind") && r.choice(p, "kind", words(probe_kind_names), out.kind);
-  if (r.require(p, "name")) r.string(p, "name", out.name);
-  const Words common{"kind", "name"}, point{"point"}, gauge{"x", "z"}, front{"axis", "floor"};
-  Words own = out.kind == ProbeKind::water_height  ? gauge
-              : out.kind == ProbeKind::surge_front ? front
-                                                   : point;
-  if (r.dim == 2 && out.kind == ProbeKind::water_height) own = {"x"};
-  r.check_keys(p, kind_ok ? common + own : common + point + gauge + front, [&](const std::string& k) {
-    if (k == "z" && r.dim == 2 && out.kind == ProbeKind::water_height) return std::string("not used in 2D");
-    if (contains(point + gauge + front, k))
-      return "not used by a \"" + std::string(to_string(out.kind)) + "\" probe";
-    return std::string();
-  });
-  if (!kind_ok) return;
-  switch (out.kind) {
-    case ProbeKind::pressure:
-    case ProbeKind::velocity:
-      if (r.require(p, "point")) r.vec(p, "point", out.point);
-      break;
-    case ProbeKind::water_height:
-      if (r.require(p, "x")) r.number(p, "x", out.x);
-      if (r.dim == 3 && r.require(p, "z")) r.number(p, "z", out.z);
-      break;
-    case ProbeKind::surge_front: {
-      std::string axis;
-      if (r.string(p, "axis", axis)) {
-        if (axis == "x") out.axis = 0;
-        else if (axis == "z" && r.dim != 2) out.axis = 2;
-        else
-          r.diag().error(p.key("axis"),
-                         "unknown value \"" + axis + "\"; valid: " + (r.dim == 2 ? "x" : "x, z"));
+  bool operator()(Mat3 S::*m) { return r.mat(t, k, s.*m); }
+  bool operator()(TaylorGreen S::*m);
+  bool operator()(detail::ShapeWord) {
+    if constexpr (std::is_same_v<S, FluidBlock>) {
+      std::string shape;
+      if (!r.string(t, k, shape)) return false;
+      if (shape == "box" || shape == "circle" || shape == "sphere") {
+        s.shape = shape == "box" ? BlockShape::box : BlockShape::sphere;
+        return true;
       }
-      r.number(p, "floor", out.floor);
-      break;
+      r.diag().error(t.key(k), "unknown value \"" + shape + "\"; valid: box, circle, sphere");
     }
+    return false;
   }
+  bool operator()(detail::AxisWord) {
+    if constexpr (std::is_same_v<S, Probe>) {
+      std::string axis;
+      if (!r.string(t, k, axis)) return false;
+      if (axis == "x" || (axis == "z" && r.dim != 2)) return s.axis = axis == "x" ? 0 : 2, true;
+      r.diag().error(t.key(k), "unknown value \"" + axis + "\"; valid: " + (r.dim == 2 ? "x" : "x, z"));
+    }
+    return false;
+  }
+  bool operator()(const detail::Choice<S>& c) {
+    int v = 0;
+    if (!r.choice(t, k, Words(c.names.begin(), c.names.end()), v)) return false;
+    c.set(s, v);
+    return true;
+  }
+  bool operator()(const detail::Choices<S>& c) {
+    const toml::array* a = r.array(t, k, "an array of strings");
+    if (a == nullptr) return false;
+    std::vector<int> v;
+    for (std::size_t i = 0; i < a->size(); ++i)
+      if (int x = 0; r.choice_value((*a)[i], item(i), Words(c.names.begin(), c.names.end()), x)) v.push_back(x);
+    c.set(s, v);
+    return true;
+  }
+
+ private:
+  std::string item(std::size_t i) const { return t.key(k) + "[" + std::to_string(i) + "]"; }
+};
+
+/// Reads fields [first, last) of a section: a required one that is missing is reported.
+template <class S>
+void read_fields(Reader& r, const Node& t, const detail::Section<S>& sec, S& s, std::size_t first = 0,
+                 std::size_t last = SIZE_MAX) {
+  for (std::size_t i = first; i < sec.fields.size() && i < last; ++i) {
+    const detail::Field<S>& f = sec.fields[i];
+    if (f.required && !r.require(t, f.key)) continue;
+    std::visit(FieldReader<S>{r, t, f.key, s}, f.member);
+  }
+}
+
+/// Reports the keys of table `t` that `sec` does not have, then reads its fields.
+template <class S>
+void read_section(Reader& r, const Node& t, const detail::Section<S>& sec, S& s) {
+  r.check_keys(t, detail::keys(sec));
+  read_fields(r, t, sec, s);
+}
+
+/// A table inside an entry ([[block]]'s taylor_green).
+template <class S>
+bool FieldReader<S>::operator()(TaylorGreen S::*m) {
+  const Node sub = r.table(t, k);
+  read_section(r, sub, detail::taylor_green_section, s.*m);
+  return sub.v != nullptr;
+}
+
+/// One entry of an array of tables: its kind fields first, then the keys every entry has,
+/// then those of its kind. A key of another kind is reported as such (section.why_not); while a
+/// kind is bad, the keys of all its kinds are valid and none of them is read; so is a key that
+/// depends on the dimension while that is unknown (bad).
+template <class S>
+void read_entry(Reader& r, const Node& t, const detail::Section<S>& sec, S& s) {
+  std::vector<std::size_t> order;
+  for (int pass = 0; pass < 3; ++pass)
+    for (std::size_t i = 0; i < sec.fields.size(); ++i) {
+      const detail::Field<S>& f = sec.fields[i];
+      if ((pass == 0 && f.kind) || (pass == 1 && !f.kind && f.group < 0) || (pass == 2 && f.group >= 0))
+        order.push_back(i);
+    }
+  std::vector<bool> kind_ok(sec.fields.size(), true);
+  const auto skipped = [&](const detail::Field<S>& f) {
+    return f.group >= 0 && (!kind_ok[std::size_t(f.group)] || !f.used(s, r.dim) ||
+                            (r.dim == 0 && f.used(s, 2) != f.used(s, 3)));
+  };
+  Words allowed;
+  for (const std::size_t i : order) {
+    const detail::Field<S>& f = sec.fields[i];
+    if (f.kind) {
+      if (!f.required || r.require(t, f.key)) std::visit(FieldReader<S>{r, t, f.key, s}, f.member);
+      kind_ok[i] = (!f.required || r.has(t, f.key)) && !r.diag().bad(t.key(f.key));
+    }
+    if (!(f.group >= 0 && kind_ok[std::size_t(f.group)] && !f.used(s, r.dim))) allowed.push_back(f.key);
+  }
+  r.check_keys(t, allowed, [&](const std::string& key) {
+    for (const detail::Field<S>& f : sec.fields)
+      if (f.key == key) return sec.why_not(s, r.dim, f);
+    return std::string();
+  });
+  for (const std::size_t i : order) {
+    const detail::Field<S>& f = sec.fields[i];
+    if (f.kind || skipped(f) || (f.required && !r.require(t, f.key))) continue;
+    std::visit(FieldReader<S>{r, t, f.key, s}, f.member);
+  }
+}
+
+/// `[[key]]` entries, each read into a new element of `out`.
+template <class S>
+void read_entries(Reader& r, const Node& top, const detail::Section<S>& sec, std::vector<S>& out) {
+  for (const Node& e : r.table_array(top, sec.path)) {
+    out.emplace_back();
+    if (e.v != nullptr) read_entry(r, e, sec, out.back());
+  }
+}
+
+/// The top-level keys: the dimension first, which sets the length of every vector after it.
+void read_top(Reader& r, const Node& top, Case& c) {
+  const auto& sec = detail::top_section;
+  r.check_keys(top, detail::keys(sec));
+  read_fields(r, top, sec, c, 0, 2);  // description, dimension
+  if (r.diag().was_given("dimension") && !r.diag().bad("dimension")) {
+    if (c.dimension == 2 || c.dimension == 3) r.dim = c.dimension;
+    else r.diag().error("dimension", std::to_string(c.dimension) + " is not valid; valid: 2, 3");
+  }
+  read_fields(r, top, sec, c, 2);
 }
 
 void read_case(const toml::value& root, Case& c, Diagnostics& d) {
   Reader r(d);
   const Node top{&root, ""};
-  r.check_keys(top, {"description", "dimension", "scalar", "gravity", "gravity_ramp_time", "fluid",
-                     "particles", "domain", "block", "wall", "solver", "time", "output", "probes", "probe"});
-  r.string(top, "description", c.description);
-  if (r.require(top, "dimension") && r.integer(top, "dimension", c.dimension)) {
-    if (c.dimension == 2 || c.dimension == 3) r.dim = c.dimension;
-    else d.error("dimension", std::to_string(c.dimension) + " is not valid; valid: 2, 3");
-  }
-  r.choice(top, "scalar", words(precision_names), c.scalar);
-  r.vec(top, "gravity", c.gravity);
-  r.number(top, "gravity_ramp_time", c.gravity_ramp_time);
-
+  read_top(r, top, c);
   const Node fluid = r.table(top, "fluid");
-  r.check_keys(fluid, {"rest_density", "viscosity", "surface_tension"});
-  r.number(fluid, "rest_density", c.fluid.rest_density);
-  const Node visc = r.table(fluid, "viscosity");
-  r.check_keys(visc, {"model", "value", "no_slip"});
-  r.choice(visc, "model", words(viscosity_model_names), c.fluid.viscosity.model);
-  r.number(visc, "value", c.fluid.viscosity.value);
-  r.boolean(visc, "no_slip", c.fluid.viscosity.no_slip);
-  const Node tension = r.table(fluid, "surface_tension");
-  r.check_keys(tension, {"model", "coefficient"});
-  r.choice(tension, "model", words(surface_tension_model_names), c.fluid.surface_tension.model);
-  r.number(tension, "coefficient", c.fluid.surface_tension.coefficient);
-
-  const Node particles = r.table(top, "particles");
-  r.check_keys(particles, {"spacing", "h_over_dx", "kernel"});
-  if (r.require(particles, "spacing")) r.number(particles, "spacing", c.particles.spacing);
-  r.number(particles, "h_over_dx", c.particles.h_over_dx);
-  r.choice(particles, "kernel", words(kernel_type_names), c.particles.kernel);
-
-  const Node domain = r.table(top, "domain");
-  r.check_keys(domain, {"min", "max", "periodic"});
-  if (r.require(domain, "min")) r.vec(domain, "min", c.domain.min);
-  if (r.require(domain, "max")) r.vec(domain, "max", c.domain.max);
-  r.bools(domain, "periodic", c.domain.periodic);
-
-  for (const Node& b : r.table_array(top, "block")) {
-    c.blocks.emplace_back();
-    if (b.v != nullptr) read_block(r, b, c.blocks.back());
-  }
-  for (const Node& w : r.table_array(top, "wall")) {
-    c.walls.emplace_back();
-    if (w.v != nullptr) read_wall(r, w, c.walls.back());
-  }
-
-  const Node solver = r.table(top, "solver");
-  r.check_keys(solver, {"method", "omega", "tolerance", "divergence_tolerance", "max_iterations",
-                        "min_iterations", "divergence_min_iterations", "alpha", "warm_start", "boundary_pressure_gamma",
-                        "clamp_pressure"});
-  r.choice(solver, "method", words(method_names), c.solver.method);
-  r.number(solver, "omega", c.solver.omega);
-  r.number(solver, "tolerance", c.solver.tolerance);
-  r.number(solver, "divergence_tolerance", c.solver.divergence_tolerance);
-  r.integer(solver, "max_iterations", c.solver.max_iterations);
-  r.integer(solver, "min_iterations", c.solver.min_iterations);
-  r.integer(solver, "divergence_min_iterations", c.solver.divergence_min_iterations);
-  r.number(solver, "alpha", c.solver.alpha);
-  r.number(solver, "warm_start", c.solver.warm_start);
-  r.number(solver, "boundary_pressure_gamma", c.solver.boundary_pressure_gamma);
-  r.boolean(solver, "clamp_pressure", c.solver.clamp_pressure);
-
-  const Node time = r.table(top, "time");
-  r.check_keys(time, {"end", "cfl", "dt_min", "dt_max", "dt_fixed"});
-  if (r.require(time, "end")) r.number(time, "end", c.time.end);
-  r.number(time, "cfl", c.time.cfl);
-  r.number(time, "dt_min", c.time.dt_min);
-  r.number(time, "dt_max", c.time.dt_max);
-  if (double dt = 0.0; r.number(time, "dt_fixed", dt)) c.time.dt_fixed = dt;
-
-  const Node output = r.table(top, "output");
-  r.check_keys(output, {"every", "formats", "fields", "compress"});
-  r.number(output, "every", c.output.every);
-  if (const toml::array* a = r.array(output, "formats", "an array of strings")) {
-    c.output.formats.clear();
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      OutputFormat f{};
-      const std::string key = output.key("formats") + "[" + std::to_string(i) + "]";
-      if (r.choice_value((*a)[i], key, words(output_format_names), f)) c.output.formats.push_back(f);
-    }
-  }
-  if (const toml::array* a = r.array(output, "fields", "an array of strings")) {
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      std::string s;
-      r.string_value((*a)[i], output.key("fields") + "[" + std::to_string(i) + "]", s);
-      c.output.fields.push_back(s);  // names are checked in case_model.cpp; keeps indices aligned
-    }
-  }
-  r.boolean(output, "compress", c.output.compress);
-
-  const Node probes = r.table(top, "probes");
-  r.check_keys(probes, {"every"});
-  r.number(probes, "every", c.probe_every);
-  for (const Node& p : r.table_array(top, "probe")) {
-    c.probes.emplace_back();
-    if (p.v != nullptr) read_probe(r, p, c.probes.back());
-  }
+  read_section(r, fluid, detail::fluid_section, c.fluid);
+  read_section(r, r.table(fluid, "viscosity"), detail::viscosity_section, c.fluid.viscosity);
+  read_section(r, r.table(fluid, "surface_tension"), detail::surface_tension_section, c.fluid.surface_tension);
+  read_section(r, r.table(top, "particles"), detail::particles_section, c.particles);
+  read_section(r, r.table(top, "domain"), detail::domain_section, c.domain);
+  read_entries(r, top, detail::block_section, c.blocks);
+  read_entries(r, top, detail::wall_section, c.walls);
+  read_section(r, r.table(top, "solver"), detail::solver_section, c.solver);
+  read_section(r, r.table(top, "time"), detail::time_section, c.time);
+  read_section(r, r.table(top, "output"), detail::output_section, c.output);
+  read_section(r, r.table(top, "probes"), detail::probes_section, c);
+  read_entries(r, top, detail::probe_section, c.probes);
 }
 
 // ---- Overrides --------------------------------------------------------------------------

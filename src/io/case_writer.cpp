@@ -2,8 +2,11 @@
 /// layout is stable and every number is the shortest text that reads back to the same double.
 #include <cstdio>
 #include <sstream>
+#include <type_traits>
+#include <variant>
 
 #include "case_internal.hpp"
+#include "case_schema.hpp"
 #include "unisph/io/case_loader.hpp"
 
 namespace unisph::io {
@@ -36,7 +39,14 @@ class Writer {
  public:
   explicit Writer(int dim) : dim_(static_cast<std::size_t>(dim)) {}
   void header(std::string_view h) { os_ << '\n' << h << '\n'; }
-  void raw(std::string_view key, const std::string& text) { os_ << key << " = " << text << '\n'; }
+  void raw(std::string_view key, const std::string& text) {
+    os_ << key << " = " << text;
+    if (!note_.empty()) os_ << "  # " << note_;
+    os_ << '\n';
+    note_.clear();
+  }
+  /// A comment for the next key's line.
+  void note(std::string text) { note_ = std::move(text); }
   void number(std::string_view key, double x) { raw(key, num(x)); }
   void integer(std::string_view key, int x) { raw(key, std::to_string(x)); }
   void boolean(std::string_view key, bool b) { raw(key, b ? "true" : "false"); }
@@ -69,119 +79,123 @@ class Writer {
   }
   std::size_t dim_;
   std::ostringstream os_;
+  std::string note_;
 };
 
+/// Writes one field of a section from `s`.
+template <class S>
+struct FieldWriter {
+  Writer& w;
+  std::string_view k;
+  const S& s;
+  int dim;
+
+  void operator()(double S::*m) const { w.number(k, s.*m); }
+  void operator()(int S::*m) const { w.integer(k, s.*m); }
+  void operator()(bool S::*m) const { w.boolean(k, s.*m); }
+  void operator()(std::string S::*m) const { w.string(k, s.*m); }
+  void operator()(Vec3 S::*m) const { w.vec(k, s.*m); }
+  void operator()(std::array<bool, 3> S::*m) const { w.bools(k, s.*m); }
+  void operator()(std::optional<double> S::*m) const {
+    if (s.*m) w.number(k, *(s.*m));
+  }
+  void operator()(std::vector<std::string> S::*m) const {
+    w.strings(k, s.*m, [](const std::string& f) { return std::string_view(f); });
+  }
+  void operator()(Mat3 S::*m) const { w.mat(k, s.*m); }
+  void operator()(TaylorGreen S::*m) const {  // an inline table
+    std::string text;
+    for (const auto& f : detail::taylor_green_fields)
+      text += (text.empty() ? "{ " : ", ") + std::string(f.key) + " = " + num((s.*m).*std::get<double TaylorGreen::*>(f.member));
+    w.raw(k, text + " }");
+  }
+  void operator()(detail::ShapeWord) const {
+    if constexpr (std::is_same_v<S, FluidBlock>)
+      w.string(k, s.shape == BlockShape::box ? "box" : dim == 2 ? "circle" : "sphere");
+  }
+  void operator()(detail::AxisWord) const {
+    if constexpr (std::is_same_v<S, Probe>) w.string(k, s.axis == 2 ? "z" : "x");
+  }
+  void operator()(const detail::Choice<S>& c) const { w.string(k, c.names[static_cast<std::size_t>(c.get(s))]); }
+  void operator()(const detail::Choices<S>& c) const {
+    w.strings(k, c.get(s), [&](int i) { return c.names[static_cast<std::size_t>(i)]; });
+  }
+};
+
+/// What a key of the schema takes: "required; dfsph only; (0, 1]; relaxed Jacobi factor".
+template <class S>
+std::string field_note(const detail::Field<S>& f) {
+  std::string n;
+  const auto add = [&](std::string_view part) { n += (n.empty() ? "" : "; ") + std::string(part); };
+  if (f.required) add("required");
+  if (f.only) add(std::string(to_string(*f.only)) + " only");
+  if (f.range.bounded())
+    add((f.when == detail::When::nonzero ? "0 or " : "") + detail::range_text(f.range) +
+        (f.when == detail::When::given ? " when given" : ""));
+  if (const auto c = std::get_if<detail::Choice<S>>(&f.member))
+    add("one of " + detail::join({c->names.begin(), c->names.end()}));
+  if (const auto c = std::get_if<detail::Choices<S>>(&f.member))
+    add("of " + detail::join({c->names.begin(), c->names.end()}));
+  add(f.help);
+  return n;
+}
+
+/// The section's header and every field, but the method-specific keys of other methods and
+/// (an entry of an array of tables) the keys its kind does not use; with `annotate`, every
+/// field (an unset one as a comment), each with its field_note.
+template <class S>
+void write_section(Writer& w, const detail::Section<S>& sec, const S& s, const Case& c, bool annotate = false) {
+  if (sec.why_not != nullptr) w.header("[[" + std::string(sec.path) + "]]");
+  else if (!sec.path.empty()) w.header("[" + std::string(sec.path) + "]");
+  for (const detail::Field<S>& f : sec.fields) {
+    if (f.only && *f.only != c.solver.method && !annotate) continue;
+    if (f.group >= 0 && !f.used(s, c.dimension) && !annotate) continue;
+    if (!annotate) {
+      std::visit(FieldWriter<S>{w, f.key, s, c.dimension}, f.member);
+    } else if (const auto o = std::get_if<std::optional<double> S::*>(&f.member); o && !(s.**o)) {
+      w.comment(std::string(f.key) + ": not set; " + field_note(f));
+    } else {
+      w.note(field_note(f));
+      std::visit(FieldWriter<S>{w, f.key, s, c.dimension}, f.member);
+    }
+  }
+}
+
+/// The tables with fixed keys, in file order.
+void write_sections(Writer& w, const Case& c, bool annotate) {
+  write_section(w, detail::top_section, c, c, annotate);
+  write_section(w, detail::fluid_section, c.fluid, c, annotate);
+  write_section(w, detail::viscosity_section, c.fluid.viscosity, c, annotate);
+  write_section(w, detail::surface_tension_section, c.fluid.surface_tension, c, annotate);
+  write_section(w, detail::particles_section, c.particles, c, annotate);
+  write_section(w, detail::domain_section, c.domain, c, annotate);
+  write_section(w, detail::solver_section, c.solver, c, annotate);
+  write_section(w, detail::time_section, c.time, c, annotate);
+  write_section(w, detail::output_section, c.output, c, annotate);
+  write_section(w, detail::probes_section, c, c, annotate);
+}
+
 }  // namespace
+
+std::string case_keys_toml() {
+  const Case c;
+  Writer w(c.dimension);
+  w.comment("unisph case keys: each with its default (a 2D case), range or words, and what it is.");
+  w.comment("An entry of [[block]], [[wall]] or [[probe]] takes the keys of its kind.");
+  write_sections(w, c, true);
+  write_section(w, detail::block_section, FluidBlock{}, c, true);
+  write_section(w, detail::wall_section, Wall{}, c, true);
+  write_section(w, detail::probe_section, Probe{}, c, true);
+  return w.text();
+}
 
 std::string to_toml(const Case& c) {
   Writer w(c.dimension);
   w.comment("unisph resolved case: every value explicit. Loading this file gives the same case.");
-  w.string("description", c.description);
-  w.integer("dimension", c.dimension);
-  w.string("scalar", to_string(c.scalar));
-  w.vec("gravity", c.gravity);
-  w.number("gravity_ramp_time", c.gravity_ramp_time);
-
-  w.header("[fluid]");
-  w.number("rest_density", c.fluid.rest_density);
-  w.header("[fluid.viscosity]");
-  w.string("model", to_string(c.fluid.viscosity.model));
-  w.number("value", c.fluid.viscosity.value);
-  w.boolean("no_slip", c.fluid.viscosity.no_slip);
-  w.header("[fluid.surface_tension]");
-  w.string("model", to_string(c.fluid.surface_tension.model));
-  w.number("coefficient", c.fluid.surface_tension.coefficient);
-
-  w.header("[particles]");
-  w.number("spacing", c.particles.spacing);
-  w.number("h_over_dx", c.particles.h_over_dx);
-  w.string("kernel", to_string(c.particles.kernel));
-
-  w.header("[domain]");
-  w.vec("min", c.domain.min);
-  w.vec("max", c.domain.max);
-  w.bools("periodic", c.domain.periodic);
-
-  w.header("[solver]");
-  w.string("method", to_string(c.solver.method));
-  w.number("omega", c.solver.omega);
-  w.number("tolerance", c.solver.tolerance);
-  if (c.solver.method == Method::dfsph) w.number("divergence_tolerance", c.solver.divergence_tolerance);
-  w.integer("max_iterations", c.solver.max_iterations);
-  w.integer("min_iterations", c.solver.min_iterations);
-  if (c.solver.method == Method::dfsph) w.integer("divergence_min_iterations", c.solver.divergence_min_iterations);
-  if (c.solver.method == Method::iisph_ric) w.number("alpha", c.solver.alpha);
-  w.number("warm_start", c.solver.warm_start);
-  w.number("boundary_pressure_gamma", c.solver.boundary_pressure_gamma);
-  w.boolean("clamp_pressure", c.solver.clamp_pressure);
-
-  w.header("[time]");
-  w.number("end", c.time.end);
-  w.number("cfl", c.time.cfl);
-  w.number("dt_min", c.time.dt_min);
-  w.number("dt_max", c.time.dt_max);
-  if (c.time.dt_fixed) w.number("dt_fixed", *c.time.dt_fixed);
-
-  w.header("[output]");
-  w.number("every", c.output.every);
-  w.strings("formats", c.output.formats, [](OutputFormat f) { return to_string(f); });
-  w.strings("fields", c.output.fields, [](const std::string& f) { return std::string_view(f); });
-  w.boolean("compress", c.output.compress);
-
-  w.header("[probes]");
-  w.number("every", c.probe_every);
-
-  for (const FluidBlock& b : c.blocks) {
-    w.header("[[block]]");
-    if (b.shape == BlockShape::box) {
-      w.string("shape", "box");
-      w.vec("min", b.min);
-      w.vec("max", b.max);
-    } else {
-      w.string("shape", c.dimension == 2 ? "circle" : "sphere");
-      w.vec("center", b.center);
-      w.number("radius", b.radius);
-    }
-    w.string("initial_velocity", to_string(b.initial_velocity));
-    if (b.initial_velocity == VelocityField::linear) {
-      w.vec("velocity", b.velocity);
-      w.mat("velocity_gradient", b.velocity_gradient);
-    } else {
-      w.raw("taylor_green", "{ amplitude = " + num(b.taylor_green.amplitude) +
-                                ", length = " + num(b.taylor_green.length) + " }");
-    }
-  }
-  for (const Wall& x : c.walls) {
-    w.header("[[wall]]");
-    w.string("kind", to_string(x.kind));
-    if (x.kind == WallKind::plane) {
-      w.vec("point", x.point);
-      w.vec("normal", x.normal);
-    } else {
-      w.vec("min", x.min);
-      w.vec("max", x.max);
-      if (x.kind == WallKind::tank) w.boolean("open_top", x.open_top);
-    }
-    w.vec("velocity", x.velocity);
-    w.integer("layers", x.layers);
-  }
-  for (const Probe& p : c.probes) {
-    w.header("[[probe]]");
-    w.string("kind", to_string(p.kind));
-    w.string("name", p.name);
-    switch (p.kind) {
-      case ProbeKind::pressure:
-      case ProbeKind::velocity: w.vec("point", p.point); break;
-      case ProbeKind::water_height:
-        w.number("x", p.x);
-        if (c.dimension == 3) w.number("z", p.z);
-        break;
-      case ProbeKind::surge_front:
-        w.string("axis", p.axis == 2 ? "z" : "x");
-        w.number("floor", p.floor);
-        break;
-    }
-  }
+  write_sections(w, c, false);
+  for (const FluidBlock& b : c.blocks) write_section(w, detail::block_section, b, c);
+  for (const Wall& x : c.walls) write_section(w, detail::wall_section, x, c);
+  for (const Probe& p : c.probes) write_section(w, detail::probe_section, p, c);
   return w.text();
 }
 
