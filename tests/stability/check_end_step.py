@@ -41,8 +41,8 @@ def check_split(c, label, a, b, end):
     diverge = next((k for k in range(n) if t_a[k] != t_b[k] or dt_a[k] != dt_b[k]), n)
     k_end = len(t_a) - 10  # index of t_k in the reference
     c.that(k_end - 3 <= diverge <= k_end and len(t_b) - diverge <= 4,
-           "%s: the rerun repeats the reference's steps up to %d steps before t_k (steps 1-%d), then ends in %d steps"
-           % (label, k_end - diverge, diverge, len(t_b) - diverge))
+           "%s: the rerun repeats the reference's first %d steps (t_k ends step %d; allowed: %d-%d), then ends in %d "
+           "steps (allowed: 1-4)" % (label, diverge, k_end + 1, k_end - 3, k_end, len(t_b) - diverge))
     c.that(abs(t_b[-1] - end) <= 1e-9, "%s: the run ends on t_k + %g s = %.10g s (last t %.10g s)" % (label, EXTRA, end, t_b[-1]))
     cfl = float(np.min(dt_a[k_end - 10:k_end + 1]))  # the reference's CFL steps around t_k
     tail = dt_b[diverge:]
