@@ -21,7 +21,7 @@ option(UNISPH_NATIVE "Deprecated: the same as UNISPH_SIMD=NATIVE" OFF)
 # part of the exported interface, so a consumer of the install compiles with its own flags.
 #   AUTO    the widest level this machine runs: AVX512, else AVX2 (+FMA), else NONE
 #   NONE    the compiler's default target (generic x86-64): portable binaries
-#   AVX2    -mavx2 -mfma           AVX512  AVX2 + -mavx512f/cd/vl/dq/bw
+#   AVX2    -mavx2 -mfma           AVX512  AVX2 + -mavx512f/cd/vl/dq/bw  (each: -ffp-contract=off)
 #   NATIVE  -march=native (everything this machine has, tuned for it)
 # AUTO is the default of a top-level build; as a subproject unisph follows the parent (NONE).
 if(PROJECT_IS_TOP_LEVEL)

@@ -14,15 +14,20 @@ endfunction()
 
 # unisph_simd_flags(<choice> <out-var>): the compiler flags of one UNISPH_SIMD level
 # (NONE: none, i.e. the compiler's default target, generic x86-64 for Debian's GCC).
+# Every level with FMA also gets -ffp-contract=off: the code relies on each expression being
+# rounded as written (one rounding of |x_i - x_j|^2 for every support test, Blended{1} giving
+# IISPH's bits), and GCC's default contraction into FMA breaks both (measured with AVX2:
+# unit.neighbor_search's lattice on cell faces, solver.blended_alpha_one_is_iisph and
+# stability.relaxed_constraint failed). FMA is still used where the code asks for it.
 function(unisph_simd_flags choice out)
   set(flags "")
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     if(choice STREQUAL "AVX2")
-      set(flags -mavx2 -mfma)
+      set(flags -mavx2 -mfma -ffp-contract=off)
     elseif(choice STREQUAL "AVX512")
-      set(flags -mavx512f -mavx512cd -mavx512vl -mavx512dq -mavx512bw -mavx2 -mfma)
+      set(flags -mavx512f -mavx512cd -mavx512vl -mavx512dq -mavx512bw -mavx2 -mfma -ffp-contract=off)
     elseif(choice STREQUAL "NATIVE")
-      set(flags -march=native)
+      set(flags -march=native -ffp-contract=off)
     endif()
   elseif(MSVC)
     if(choice STREQUAL "AVX2")
