@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <string_view>
 
+#include "unisph/solver/fields.hpp"
+
 namespace unisph::cli {
 
 namespace {
@@ -43,14 +45,9 @@ SolverConfig solver_config(const io::Case& c) {
 }
 
 std::vector<std::string> available_fields(io::Method m) {
-  std::vector<std::string> names{"acceleration", "neighbors", "a_ii"};
-  for (const auto& src : formulation(m, 0.0)) {
-    const std::string name = std::string("pressure_") + source_name(src);
-    if (std::find(io::extra_output_fields.begin(), io::extra_output_fields.end(), name) !=
-        io::extra_output_fields.end())
-      names.push_back(name);
-  }
-  return names;
+  SolverConfig cfg;
+  cfg.solves = formulation(m, 0.0);
+  return optional_output_fields(cfg);  // the solver's field table (solver/fields.hpp)
 }
 
 void check_output_fields(io::Case& c, const std::string& file, bool method_overridden,

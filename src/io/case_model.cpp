@@ -10,6 +10,7 @@
 
 #include "case_internal.hpp"
 #include "case_schema.hpp"
+#include "unisph/solver/fields.hpp"
 
 namespace unisph::io::detail {
 namespace {
@@ -295,7 +296,8 @@ void check_output(Checker& k) {
     if (std::find(o.formats.begin(), o.formats.begin() + static_cast<long>(i), o.formats[i]) !=
         o.formats.begin() + static_cast<long>(i))
       k.d.error("output.formats", "\"" + std::string(to_string(o.formats[i])) + "\" is listed twice");
-  const std::vector<std::string_view> valid(extra_output_fields.begin(), extra_output_fields.end());
+  const std::vector<std::string> names = extra_output_fields();
+  const std::vector<std::string_view> valid(names.begin(), names.end());
   for (std::size_t i = 0; i < o.fields.size(); ++i) {
     const std::string key = "output.fields[" + std::to_string(i) + "]";
     const std::string& f = o.fields[i];
@@ -372,3 +374,18 @@ void check_and_resolve(Case& c, Diagnostics& d) {
 }
 
 }  // namespace unisph::io::detail
+
+namespace unisph::io {
+
+std::vector<std::string> extra_output_fields() {
+  std::vector<std::string> names;
+  for (Method m : {Method::iisph, Method::dfsph, Method::iisph_ric}) {
+    SolverConfig cfg;
+    cfg.solves = formulation(m, 0.0);
+    for (auto& n : optional_output_fields(cfg))
+      if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(std::move(n));
+  }
+  return names;
+}
+
+}  // namespace unisph::io

@@ -77,11 +77,10 @@ inline constexpr std::array<std::string_view, 4> probe_kind_names{"pressure", "v
 enum class OutputFormat { vtk, hdf5 };
 inline constexpr std::array<std::string_view, 2> output_format_names{"vtk", "hdf5"};
 
-/// Per-particle fields a case may add to the frames on top of the ones always written
-/// (position, velocity, density, pressure, id). The one list of valid `output.fields` names:
-/// the solver/CLI side extends it here when it learns to write another field.
-inline constexpr std::array<std::string_view, 6> extra_output_fields{
-    "acceleration", "pressure_density", "pressure_divergence", "pressure_blended", "neighbors", "a_ii"};
+/// Per-particle fields a case may add to the frames on top of the ones always written: the
+/// solver's optional output fields (solver/fields.hpp, the one table of them) of any method,
+/// in registry order. Which of them a given method has is checked before a run (cli setup).
+std::vector<std::string> extra_output_fields();
 
 /// The case-file word of an enumerator.
 constexpr std::string_view to_string(Precision e) { return precision_names[std::size_t(e)]; }
@@ -217,7 +216,7 @@ struct Time {
 struct Output {
   double every = 0.0;  ///< seconds between frames, > 0; resolved: defaults to time.end / 50
   std::vector<OutputFormat> formats{OutputFormat::vtk};  ///< non-empty, no repeats
-  std::vector<std::string> fields;  ///< names from extra_output_fields, no repeats
+  std::vector<std::string> fields;  ///< names from extra_output_fields(), no repeats
   bool compress = false;            ///< zlib (VTK) / gzip (HDF5)
   bool operator==(const Output&) const = default;
 };
