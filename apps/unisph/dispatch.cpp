@@ -26,8 +26,8 @@ std::vector<std::string> step_columns(const std::vector<std::string>& names) {
 
 std::vector<double> step_row(const StepStats& st) {
   std::vector<double> row{double(st.step), st.t, st.dt};
-  for (int k = 0; k < st.n_solves; ++k) {
-    const SolveStats& s = st.solves[static_cast<std::size_t>(k)];
+  for (std::size_t k = 0; k < st.solves.size(); ++k) {
+    const SolveStats& s = st.solves[k];
     row.push_back(s.iterations);
     row.push_back(s.error);
     row.push_back(s.converged ? 1 : 0);

@@ -30,9 +30,9 @@ std::string Progress::status_line(const StepStats& st, double elapsed) const {
   const double frac = end_ > 0 ? std::clamp(st.t / end_, 0.0, 1.0) : 1.0;
   const double eta = frac > 0 ? elapsed * (1 - frac) / frac : NAN;
   std::string its;
-  for (int k = 0; k < st.n_solves; ++k) {
+  for (std::size_t k = 0; k < st.solves.size(); ++k) {
     if (k) its += '+';
-    its += std::to_string(st.solves[static_cast<std::size_t>(k)].iterations);
+    its += std::to_string(st.solves[k].iterations);
   }
   char buf[200];
   std::snprintf(buf, sizeof buf, "step %lld  t %.4g/%.4g s  %5.1f%%  dt %.2e  it %s  rho_err %.3f%%  ETA %s",

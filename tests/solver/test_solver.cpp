@@ -261,7 +261,7 @@ TEST_CASE("dfsph_divergence_within_tolerance") {
     int checked = 0, below_two = 0;
     while (s.time() < 0.5) {
       const StepStats& st = s.step();
-      CHECK(st.n_solves == 2);
+      CHECK(st.solves.size() == 2);
       CHECK(std::string(st.solves[1].name) == "divergence");
       CHECK_MSG(st.solves[1].iterations >= min_it, "step " << st.step << ": " << st.solves[1].iterations << " iterations");
       CHECK_MSG(st.solves[0].iterations >= c.min_iterations, "density solve ran " << st.solves[0].iterations);

@@ -26,7 +26,7 @@ class Walls {
     grid_.build(boundary.x(), boundary.id());
     const std::vector<Index> order(grid_.order().begin(), grid_.order().end());
     boundary.reorder(order);
-    grid_.build(boundary.x(), boundary.id());
+    grid_.adopt_order(order);  // the grid of the reordered samples, without a second build
     grid_.mark_empty_stencils();  // most fluid particles are far from every wall
     psi_ = wall_psi<Scalar>(rho0, boundary[volume]);
   }

@@ -11,14 +11,20 @@
 
 namespace unisph {
 
+namespace detail {
+/// names[e] of an enumerator, "?" for a value outside the table.
+template <class E, std::size_t N>
+inline const char* enum_name(const std::array<std::string_view, N>& names, E e) {
+  const auto i = static_cast<std::size_t>(e);
+  return i < N ? names[i].data() : "?";
+}
+}  // namespace detail
+
 enum class Method { iisph, dfsph, iisph_ric };
 /// The words of each enumerator (indexed by it), the ones the case file reads and writes.
 inline constexpr std::array<std::string_view, 3> method_names{"iisph", "dfsph", "iisph-ric"};
 
-inline const char* to_string(Method m) {
-  const auto i = static_cast<std::size_t>(m);
-  return i < method_names.size() ? method_names[i].data() : "?";
-}
+inline const char* to_string(Method m) { return detail::enum_name(method_names, m); }
 
 /// A formulation is the list of solves it runs in one step (method.md §3):
 /// IISPH = [density], IISPH-RIC = [blended(alpha)], DFSPH = [density, divergence].
@@ -35,18 +41,12 @@ inline std::vector<Source> formulation(Method m, double alpha) {
 /// XSPH velocity smoothing, Monaghan 1989 (value = dimensionless factor epsilon).
 enum class ViscosityModel { none, laplacian, xsph };
 inline constexpr std::array<std::string_view, 3> viscosity_model_names{"none", "laplacian", "xsph"};
-inline const char* to_string(ViscosityModel m) {
-  const auto i = static_cast<std::size_t>(m);
-  return i < viscosity_model_names.size() ? viscosity_model_names[i].data() : "?";
-}
+inline const char* to_string(ViscosityModel m) { return detail::enum_name(viscosity_model_names, m); }
 
 /// Surface tension: akinci, cohesion + curvature, Akinci et al. 2013.
 enum class SurfaceTensionModel { none, akinci };
 inline constexpr std::array<std::string_view, 2> surface_tension_model_names{"none", "akinci"};
-inline const char* to_string(SurfaceTensionModel m) {
-  const auto i = static_cast<std::size_t>(m);
-  return i < surface_tension_model_names.size() ? surface_tension_model_names[i].data() : "?";
-}
+inline const char* to_string(SurfaceTensionModel m) { return detail::enum_name(surface_tension_model_names, m); }
 
 struct SolverConfig {
   /// Solves of one step, in order. Divergence solves run after the position update.
@@ -102,7 +102,6 @@ struct StepStats {
   std::int64_t step = 0;  ///< 1-based number of the step just taken
   double t = 0;           ///< time after the step
   double dt = 0;
-  int n_solves = 0;                ///< solves.size()
   std::vector<SolveStats> solves;  ///< per solve of the formulation, in order
   double density_error = 0;  ///< mean_i max(rho_i/rho0 - 1, 0) of the state after the step
   double max_speed = 0;

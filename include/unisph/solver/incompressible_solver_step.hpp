@@ -166,7 +166,6 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::finish_step(double dt, Clock::ti
   last_.step = stats_.next_step();
   last_.t = t_;
   last_.dt = dt;
-  last_.n_solves = static_cast<int>(cfg_.solves.size());
   last_.density_error = density_error();
   last_.max_speed = max_speed();
   last_.outside_domain = count_outside_domain();
@@ -181,8 +180,6 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
   last_.time = PhaseTimes{};
   last_.time.solve.assign(cfg_.solves.size(), 0.0);
   std::fill(last_.solves.begin(), last_.solves.end(), SolveStats{});
-  last_.outside_domain = 0;
-  last_.outside_depth = 0;
   if (!valid_) rebuild();
   const double dt_d = fit_to_end(time_step_.choose(max_speed()), max_dt);
   const Scalar dt = static_cast<Scalar>(dt_d);
