@@ -33,7 +33,6 @@ void FrameSeries::write(const io::FrameData& frame) {
   if (vtk_) vtk_->write(frame);
   if (hdf5_) hdf5_->write(frame);
   ++count_;
-  last_time_ = frame.time;
 }
 
 std::vector<std::filesystem::path> FrameSeries::index_files() const {

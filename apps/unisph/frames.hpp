@@ -2,7 +2,6 @@
 /// Frames of a run: the series writers the case asks for (VTK .vtp + frames.pvd, HDF5
 /// frames.h5 + frames.xmf), and the FrameData of a solver state, walked from the fluid's field
 /// registry: position (the points), the output fields, then the case's output.fields in order.
-#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <span>
@@ -35,7 +34,6 @@ class FrameSeries {
   /// Writes one frame with every writer.
   void write(const io::FrameData& frame);
   std::size_t count() const { return count_; }
-  double last_time() const { return last_time_; }
   /// The files a user opens: frames.pvd and/or frames.xmf.
   std::vector<std::filesystem::path> index_files() const;
 
@@ -43,7 +41,6 @@ class FrameSeries {
   std::unique_ptr<io::VtkSeriesWriter> vtk_;
   std::unique_ptr<io::Hdf5SeriesWriter> hdf5_;
   std::size_t count_ = 0;
-  double last_time_ = -1;
 };
 
 /// Builds the FrameData of a solver's current state by walking its fluid field registry:

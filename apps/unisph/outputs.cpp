@@ -76,7 +76,7 @@ LogSink RunLog::sink() {
 // ---- CsvFile ---------------------------------------------------------------------------
 
 CsvFile::CsvFile(const fs::path& file, const std::vector<std::string>& header, double flush_seconds)
-    : path_(file), columns_(header.size()), flush_seconds_(flush_seconds) {
+    : path_(file), flush_seconds_(flush_seconds) {
   file_ = std::fopen(file.c_str(), "w");
   if (file_ == nullptr) throw IoError("cannot write '" + file.string() + "': " + std::strerror(errno));
   std::string line;

@@ -67,7 +67,7 @@ class CsvFile {
 
   std::filesystem::path path_;
   std::FILE* file_ = nullptr;
-  std::size_t columns_ = 0, rows_ = 0;
+  std::size_t rows_ = 0;
   double flush_seconds_;
   double last_flush_ = 0;
 };
