@@ -144,13 +144,14 @@ struct FrameEntry {
   std::vector<XmfArray> arrays;
 };
 
+/// The DataItem of a dataset: its path in the file `h5_name`, XML-escaped.
 std::string data_item(const FrameEntry& f, const std::string& h5_name, const std::string& dataset,
                       ScalarType type, int components) {
   std::string dims = std::to_string(f.n);
   if (components > 1) dims += " " + std::to_string(components);
   return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"" + xdmf_number_type(type) +
-         "\" Precision=\"" + std::to_string(size_of(type)) + "\" Format=\"HDF\">" + h5_name +
-         ":/frames/" + f.group + "/" + dataset + "</DataItem>";
+         "\" Precision=\"" + std::to_string(size_of(type)) + "\" Format=\"HDF\">" +
+         detail::xml_escape(h5_name + ":/frames/" + f.group + "/" + dataset) + "</DataItem>";
 }
 
 std::string xmf_document(const std::vector<FrameEntry>& frames, const std::string& h5_name) {
@@ -188,7 +189,7 @@ struct Hdf5SeriesWriter::Impl {
   std::vector<FrameEntry> entries;
 
   void write_xmf() const {
-    write_file_atomic(xmf, xmf_document(entries, detail::xml_escape(file.filename().string())));
+    write_file_atomic(xmf, xmf_document(entries, file.filename().string()));
   }
 };
 
