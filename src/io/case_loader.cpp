@@ -81,7 +81,7 @@ struct FieldReader {
   }
   bool operator()(const detail::Choice<S>& c) {
     int v = 0;
-    if (!r.choice(t, k, Words(c.names.begin(), c.names.end()), v)) return false;
+    if (!r.choice(t, k, words(c.names), v)) return false;
     c.set(s, v);
     return true;
   }
@@ -90,7 +90,7 @@ struct FieldReader {
     if (a == nullptr) return false;
     std::vector<int> v;
     for (std::size_t i = 0; i < a->size(); ++i)
-      if (int x = 0; r.choice_value((*a)[i], item(i), Words(c.names.begin(), c.names.end()), x)) v.push_back(x);
+      if (int x = 0; r.choice_value((*a)[i], item(i), words(c.names), x)) v.push_back(x);
     c.set(s, v);
     return true;
   }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,10 +21,8 @@ using detail::Where;
 using detail::KeyPart;
 using Words = std::vector<std::string_view>;
 
-template <std::size_t N>
-inline Words words(const std::array<std::string_view, N>& a) {
-  return Words(a.begin(), a.end());
-}
+/// The words of a names table (case.hpp, case_schema.hpp's Choice).
+inline Words words(std::span<const std::string_view> names) { return Words(names.begin(), names.end()); }
 
 inline bool contains(const Words& ws, std::string_view w) { return std::find(ws.begin(), ws.end(), w) != ws.end(); }
 
