@@ -1,9 +1,6 @@
 #include "setup.hpp"
 
 #include <algorithm>
-#include <string_view>
-
-#include "unisph/solver/fields.hpp"
 
 namespace unisph::cli {
 
@@ -44,15 +41,9 @@ SolverConfig solver_config(const io::Case& c) {
   return cfg;
 }
 
-std::vector<std::string> available_fields(io::Method m) {
-  SolverConfig cfg;
-  cfg.solves = formulation(m, 0.0);
-  return optional_output_fields(cfg);  // the solver's field table (solver/fields.hpp)
-}
-
 void check_output_fields(io::Case& c, const std::string& file, bool method_overridden,
                          std::vector<std::string>& warnings) {
-  const auto valid = available_fields(c.solver.method);
+  const auto valid = io::extra_output_fields(c.solver.method);
   const std::string method(io::to_string(c.solver.method));
   std::vector<io::CaseIssue> issues;
   std::vector<std::string> kept;

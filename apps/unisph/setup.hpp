@@ -15,15 +15,11 @@ namespace unisph::cli {
 /// -> 0).
 SolverConfig solver_config(const io::Case& c);
 
-/// The output.fields names that exist for a method: acceleration, neighbors and a_ii always;
-/// pressure_<solve> for each solve of the formulation (iisph: density; dfsph: density and
-/// divergence; iisph-ric has one "blended" solve, which output.fields cannot name).
-std::vector<std::string> available_fields(io::Method m);
-
-/// Checks output.fields against the method. A field that does not exist for the method is a
-/// case error (CaseError, exit 2), unless `method_overridden` (solver.method came from --set:
-/// a study switching methods on a case): then it is dropped from `c.output.fields`, so that
-/// case.resolved.toml stays a valid case, and a warning is added to `warnings`.
+/// Checks output.fields against the method's fields (io::extra_output_fields(method)). A field
+/// that does not exist for the method is a case error (CaseError, exit 2), unless
+/// `method_overridden` (solver.method came from --set: a study switching methods on a case):
+/// then it is dropped from `c.output.fields`, so that case.resolved.toml stays a valid case,
+/// and a warning is added to `warnings`.
 void check_output_fields(io::Case& c, const std::string& file, bool method_overridden,
                          std::vector<std::string>& warnings);
 

@@ -377,14 +377,17 @@ void check_and_resolve(Case& c, Diagnostics& d) {
 
 namespace unisph::io {
 
+std::vector<std::string> extra_output_fields(Method m) {
+  SolverConfig cfg;
+  cfg.solves = formulation(m, 0.0);
+  return optional_output_fields(cfg);
+}
+
 std::vector<std::string> extra_output_fields() {
   std::vector<std::string> names;
-  for (Method m : {Method::iisph, Method::dfsph, Method::iisph_ric}) {
-    SolverConfig cfg;
-    cfg.solves = formulation(m, 0.0);
-    for (auto& n : optional_output_fields(cfg))
+  for (Method m : {Method::iisph, Method::dfsph, Method::iisph_ric})
+    for (auto& n : extra_output_fields(m))
       if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(std::move(n));
-  }
   return names;
 }
 

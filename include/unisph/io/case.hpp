@@ -78,8 +78,10 @@ enum class OutputFormat { vtk, hdf5 };
 inline constexpr std::array<std::string_view, 2> output_format_names{"vtk", "hdf5"};
 
 /// Per-particle fields a case may add to the frames on top of the ones always written: the
-/// solver's optional output fields (solver/fields.hpp, the one table of them) of any method,
-/// in registry order. Which of them a given method has is checked before a run (cli setup).
+/// solver's optional output fields (solver/fields.hpp, the one table of them) of method `m`,
+/// in registry order. The CLI checks a case's output.fields against these before a run.
+std::vector<std::string> extra_output_fields(Method m);
+/// The same of any method (their union, in registry order): the names a case file may list.
 std::vector<std::string> extra_output_fields();
 
 /// The case-file word of an enumerator.
