@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "format.hpp"  // format_double: the shortest text that reads back to exactly x
 #include "unisph/io/case.hpp"
 
 namespace unisph::io::detail {
@@ -66,8 +67,6 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 std::string_view closest(std::string_view word, const std::vector<std::string_view>& valid);
 /// "a, b, c".
 std::string join(const std::vector<std::string_view>& words);
-/// Shortest text that reads back to exactly x ("1.4", "1e-06", "1000").
-std::string format_number(double x);
 /// "[0, 1.5]": the first `dim` components.
 std::string format_vec(const Vec3& v, int dim);
 

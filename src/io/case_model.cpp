@@ -28,7 +28,7 @@ struct Checker {
   /// x in the range; true when it is, or when `key` is already bad.
   bool in(const std::string& key, double x, const Range& r) {
     if (d.bad(key) || r.contains(x)) return true;
-    d.error(key, format_number(x) + (std::isinf(r.hi) ? " must be " : " is outside ") + range_text(r));
+    d.error(key, format_double(x) + (std::isinf(r.hi) ? " must be " : " is outside ") + range_text(r));
     return false;
   }
   bool positive(const std::string& key, double x) { return in(key, x, detail::positive); }
@@ -85,7 +85,7 @@ void check_fluid(Checker& k) {
     const double v = f.viscosity.value;
     const std::string key = "fluid.viscosity.value";
     if (f.viscosity.model == ViscosityModel::none && v != 0.0)
-      k.d.error(key, format_number(v) + " has no effect with fluid.viscosity.model = \"none\"; "
+      k.d.error(key, format_double(v) + " has no effect with fluid.viscosity.model = \"none\"; "
                                         "valid models: laplacian, xsph");
     else if (f.viscosity.model == ViscosityModel::laplacian) k.positive(key, v);
     else if (f.viscosity.model == ViscosityModel::xsph) k.in(key, v, open_closed(0.0, 1.0));
@@ -96,7 +96,7 @@ void check_fluid(Checker& k) {
     const double g = f.surface_tension.coefficient;
     const std::string key = "fluid.surface_tension.coefficient";
     if (f.surface_tension.model == SurfaceTensionModel::none && g != 0.0)
-      k.d.error(key, format_number(g) + " has no effect with fluid.surface_tension.model = \"none\"; "
+      k.d.error(key, format_double(g) + " has no effect with fluid.surface_tension.model = \"none\"; "
                                         "valid models: akinci");
     else if (f.surface_tension.model == SurfaceTensionModel::akinci) k.positive(key, g);
   }
@@ -112,16 +112,16 @@ bool check_particles_and_domain(Checker& k) {
   if (!domain_ok || k.d.bad("particles.spacing") || !(dx > 0)) return domain_ok;
   for (int a = 0; a < k.dim; ++a) {
     const double extent = c.domain.max[ax(a)] - c.domain.min[ax(a)];
-    const std::string along = std::string(axis_names[a]) + " (" + format_number(extent) + ")";
+    const std::string along = std::string(axis_names[a]) + " (" + format_double(extent) + ")";
     if (dx > extent) {
-      k.d.error("particles.spacing", format_number(dx) + " exceeds the domain extent along " + along);
+      k.d.error("particles.spacing", format_double(dx) + " exceeds the domain extent along " + along);
     } else if (c.domain.periodic[ax(a)] && !k.d.bad("domain.periodic")) {
       // The lattice must close up across the periodic seam.
       const double n = extent / dx;
       if (std::abs(n - std::round(n)) > 1e-6 * n)
         k.d.error("domain.periodic", "the periodic extent along " + along +
-                                         " is not a multiple of particles.spacing (" + format_number(dx) +
-                                         "): " + format_number(n) + " spacings");
+                                         " is not a multiple of particles.spacing (" + format_double(dx) +
+                                         "): " + format_double(n) + " spacings");
     }
   }
   return domain_ok;
@@ -232,13 +232,13 @@ void check_blocks(Checker& k, bool domain_ok) {
       if (k.d.bad(key + ".center") || k.d.bad(key + ".radius") || !k.positive(key + ".radius", b.radius))
         continue;
       if (dx_ok && b.radius < dx / 2)
-        k.d.error(key + ".radius", format_number(b.radius) + " is below half the particle spacing: "
+        k.d.error(key + ".radius", format_double(b.radius) + " is below half the particle spacing: "
                                                              "it holds no particle");
       for (std::size_t a = 0; a < 3; ++a) lo[a] = b.center[a] - b.radius, hi[a] = b.center[a] + b.radius;
       const bool inside = k.inside(lo, c.domain.min, c.domain.max) && k.inside(hi, c.domain.min, c.domain.max);
       if (domain_ok && !inside)
         k.d.error(key, "the " + std::string(k.dim == 2 ? "circle" : "sphere") + " (center " +
-                           format_vec(b.center, k.dim) + ", radius " + format_number(b.radius) +
+                           format_vec(b.center, k.dim) + ", radius " + format_double(b.radius) +
                            ") is not inside the domain " + k.box_text(c.domain.min, c.domain.max));
     }
     check_block_against_walls(k, key, b, lo, hi);
@@ -278,10 +278,10 @@ void check_time(Checker& k) {
   check_ranges(k, time_section, t);
   if (!k.d.bad("time.dt_min") && !k.d.bad("time.dt_max") && t.dt_min > t.dt_max)
     k.d.error("time.dt_min",
-              format_number(t.dt_min) + " exceeds time.dt_max (" + format_number(t.dt_max) + ")");
+              format_double(t.dt_min) + " exceeds time.dt_max (" + format_double(t.dt_max) + ")");
   if (t.dt_fixed && !k.d.bad("time.dt_fixed") && !k.d.bad("time.end") && t.end > 0 && *t.dt_fixed > t.end)
     k.d.error("time.dt_fixed",
-              format_number(*t.dt_fixed) + " exceeds time.end (" + format_number(t.end) + ")");
+              format_double(*t.dt_fixed) + " exceeds time.end (" + format_double(t.end) + ")");
 }
 
 void check_output(Checker& k) {
@@ -343,8 +343,8 @@ void check_probes(Checker& k, bool domain_ok) {
     const auto within = [&](const char* field, double x, std::size_t a) {
       const Vec3 &lo = c.domain.min, &hi = c.domain.max;
       if (!k.d.bad(key + "." + field) && (x < lo[a] || x > hi[a]))
-        k.d.error(key + "." + field, format_number(x) + " is outside the domain along " + axis_names[a] +
-                                         " [" + format_number(lo[a]) + ", " + format_number(hi[a]) + "]");
+        k.d.error(key + "." + field, format_double(x) + " is outside the domain along " + axis_names[a] +
+                                         " [" + format_double(lo[a]) + ", " + format_double(hi[a]) + "]");
     };
     switch (p.kind) {
       case ProbeKind::pressure:

@@ -1,8 +1,7 @@
 /// Case diagnostics and text helpers (no TOML types): issue formatting, CaseError, the issue
-/// collector, "did you mean", number formatting, and the syntax of `--set` keys.
+/// collector, "did you mean", range and vector text, and the syntax of `--set` keys.
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 
 #include "case_internal.hpp"
 #include "case_schema.hpp"
@@ -108,20 +107,14 @@ std::string join(const std::vector<std::string_view>& words) {
   return s;
 }
 
-std::string format_number(double x) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);  // shortest round-trip form
-  return std::string(buf, r.ptr);
-}
-
 std::string range_text(const Range& r) {
-  if (std::isinf(r.hi)) return (r.lo_open ? "> " : ">= ") + format_number(r.lo);
-  return (r.lo_open ? "(" : "[") + format_number(r.lo) + ", " + format_number(r.hi) + (r.hi_open ? ")" : "]");
+  if (std::isinf(r.hi)) return (r.lo_open ? "> " : ">= ") + format_double(r.lo);
+  return (r.lo_open ? "(" : "[") + format_double(r.lo) + ", " + format_double(r.hi) + (r.hi_open ? ")" : "]");
 }
 
 std::string format_vec(const Vec3& v, int dim) {
   std::string s = "[";
-  for (int a = 0; a < dim; ++a) s += (a ? ", " : "") + format_number(v[static_cast<std::size_t>(a)]);
+  for (int a = 0; a < dim; ++a) s += (a ? ", " : "") + format_double(v[static_cast<std::size_t>(a)]);
   return s + "]";
 }
 

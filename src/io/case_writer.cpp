@@ -14,7 +14,7 @@ namespace {
 
 /// A TOML float: shortest round-trip digits, with ".0" where they would read as an integer.
 std::string num(double x) {
-  std::string s = detail::format_number(x);
+  std::string s = detail::format_double(x);
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;
 }

@@ -1,7 +1,8 @@
 #pragma once
-/// Text and byte helpers shared by the frame writers (vtk_writer.cpp, hdf5_writer.cpp): the
-/// shortest round-trip text of a double, XML attribute/text escaping, and the padding of
-/// 2-component tuples to the 3 components both formats store. Private to src/io.
+/// Text and byte helpers private to src/io: the shortest round-trip text of a double (the case
+/// files and their messages, the frame writers), and for the frame writers (vtk_writer.cpp,
+/// hdf5_writer.cpp) XML attribute/text escaping and the padding of 2-component tuples to the
+/// 3 components both formats store.
 #include <charconv>
 #include <cstddef>
 #include <cstring>

@@ -37,7 +37,7 @@ inline std::string describe(const toml::value& v) {
   switch (v.type()) {
     case toml::value_t::boolean: return std::string("boolean ") + (v.as_boolean() ? "true" : "false");
     case toml::value_t::integer: return "integer " + std::to_string(v.as_integer());
-    case toml::value_t::floating: return "float " + detail::format_number(v.as_floating());
+    case toml::value_t::floating: return "float " + detail::format_double(v.as_floating());
     case toml::value_t::string: return "string \"" + v.as_string().str + "\"";
     case toml::value_t::array: return "an array";
     case toml::value_t::table: return "a table";
