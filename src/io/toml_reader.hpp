@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,10 +21,8 @@ using detail::Where;
 using detail::KeyPart;
 using Words = std::vector<std::string_view>;
 
-template <std::size_t N>
-inline Words words(const std::array<std::string_view, N>& a) {
-  return Words(a.begin(), a.end());
-}
+/// The words of a names table (case.hpp, case_schema.hpp's Choice).
+inline Words words(std::span<const std::string_view> names) { return Words(names.begin(), names.end()); }
 
 inline bool contains(const Words& ws, std::string_view w) { return std::find(ws.begin(), ws.end(), w) != ws.end(); }
 
@@ -38,7 +37,7 @@ inline std::string describe(const toml::value& v) {
   switch (v.type()) {
     case toml::value_t::boolean: return std::string("boolean ") + (v.as_boolean() ? "true" : "false");
     case toml::value_t::integer: return "integer " + std::to_string(v.as_integer());
-    case toml::value_t::floating: return "float " + detail::format_number(v.as_floating());
+    case toml::value_t::floating: return "float " + detail::format_double(v.as_floating());
     case toml::value_t::string: return "string \"" + v.as_string().str + "\"";
     case toml::value_t::array: return "an array";
     case toml::value_t::table: return "a table";
