@@ -64,10 +64,9 @@ int run_3d(const io::Case& c, RunContext& ctx);
 
 /// When the step statistics are not finite, checks the state itself: throws InvalidParticle
 /// for the first fluid particle with a non-finite velocity or density (positions are checked
-/// by the solver's neighbour search). A state that is finite throughout is not a failure:
-/// StepStats::max_speed is computed from a velocity span taken before the step's Morton
-/// reorder (incompressible_solver_step.hpp), so it can read freed memory; then this returns
-/// false and the caller logs it.
+/// by the solver's neighbour search). A state that is finite throughout is not a failure
+/// (the statistics are reductions over it, so that would be a bug of theirs): then this
+/// returns false and the caller logs it.
 template <class Solver>
 bool check_finite(const Solver& s, const StepStats& st) {
   if (std::isfinite(st.max_speed) && std::isfinite(st.density_error)) return true;
