@@ -339,8 +339,7 @@ TEST_CASE("two_solvers_one_process") {
 TEST_CASE("threads_identical") {
   // Without OpenMP, or where a parallel region gets one thread only (OMP_THREAD_LIMIT=1), both
   // runs would take one thread: skip rather than compare a run with itself.
-  const int got = unisph::test::threads_in_a_parallel_region(2);
-  if (got < 2) SKIP("a parallel region asked for 2 threads got " << got << " (no OpenMP, or a thread limit): nothing to compare");
+  unisph::test::skip_unless_parallel(2);
   auto run = [](int threads) {
     set_num_threads(threads);
     Solver2 s(dam_break_scene(0.03), base_config(Method::dfsph));

@@ -236,13 +236,6 @@ void check_operators(int n_side, double h_over_dx) {
   }
 }
 
-/// SKIPs the calling case when parallel regions get one thread only (no OpenMP, or
-/// OMP_THREAD_LIMIT=1): there is nothing to compare.
-void require_threads() {
-  const int got = test::threads_in_a_parallel_region(3);
-  if (got < 2) SKIP("a parallel region asked for 3 threads got " << got << " (no OpenMP, or a thread limit): nothing to compare");
-}
-
 }  // namespace
 
 TEST_CASE("thread count is set and used") {
@@ -271,12 +264,12 @@ TEST_CASE("parallel_sum is bitwise independent of the thread count") {
 }
 
 TEST_CASE("parallel_for, parallel_max, parallel_reduce are thread-count independent") {
-  require_threads();
+  test::skip_unless_parallel(3);
   check_reduce_and_for();
 }
 
 TEST_CASE("operators are bitwise independent of the thread count") {
-  require_threads();
+  test::skip_unless_parallel(3);
 #ifdef NDEBUG
   const int side2 = 50, side3 = 13;  // 2500 and 2197 fluid particles, plus walls
 #else
