@@ -41,31 +41,27 @@ if(NOT config_files)
   message(FATAL_ERROR "install test: no unisphConfig.cmake under ${prefix}")
 endif()
 
-# 2.-4. Configure the consumer with the same generator, compiler and flags, build and run it.
+# 2.-4. Configure the consumer with the same generator, compiler and flags (build_args: the
+# same for every consumer), build and run it.
+set(build_args "")
+if(GENERATOR_PLATFORM)
+  list(APPEND build_args -A "${GENERATOR_PLATFORM}")
+endif()
+if(GENERATOR_TOOLSET)
+  list(APPEND build_args -T "${GENERATOR_TOOLSET}")
+endif()
+foreach(var MAKE_PROGRAM CXX_COMPILER CXX_FLAGS EXE_LINKER_FLAGS)  # -D<var> here: CMAKE_<var> there
+  if(${var})
+    list(APPEND build_args "-DCMAKE_${var}=${${var}}")
+  endif()
+endforeach()
+
 function(check_consumer label consumer_build)  # ARGN: how to find unisph
   set(configure_args
     -S "${CONSUMER_SOURCE_DIR}" -B "${consumer_build}" -G "${GENERATOR}"
     "-DCMAKE_BUILD_TYPE=${CONFIG}"
     "-DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF"
-    ${ARGN})
-  if(GENERATOR_PLATFORM)
-    list(APPEND configure_args -A "${GENERATOR_PLATFORM}")
-  endif()
-  if(GENERATOR_TOOLSET)
-    list(APPEND configure_args -T "${GENERATOR_TOOLSET}")
-  endif()
-  if(MAKE_PROGRAM)
-    list(APPEND configure_args "-DCMAKE_MAKE_PROGRAM=${MAKE_PROGRAM}")
-  endif()
-  if(CXX_COMPILER)
-    list(APPEND configure_args "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
-  endif()
-  if(CXX_FLAGS)
-    list(APPEND configure_args "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}")
-  endif()
-  if(EXE_LINKER_FLAGS)
-    list(APPEND configure_args "-DCMAKE_EXE_LINKER_FLAGS=${EXE_LINKER_FLAGS}")
-  endif()
+    ${ARGN} ${build_args})
   run_step("configuring the consumer (${label})" "${CMAKE_COMMAND}" ${configure_args})
   run_step("building the consumer (${label})" "${CMAKE_COMMAND}" --build "${consumer_build}" --config "${CONFIG}")
   foreach(exe consumer consumer_io)
