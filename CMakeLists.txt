@@ -112,8 +112,6 @@ if(UNISPH_OPENMP)
 endif()
 # The SIMD flags and -fno-math-errno are private (unisph_target_defaults): every type shared
 # with a consumer is DontAlign (core/types.hpp: Vec), so its layout does not depend on them.
-# (-fno-math-errno given here first as well, so the library's command line keeps its order.)
-target_compile_options(unisph PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 unisph_target_defaults(unisph)
 set_target_properties(unisph PROPERTIES EXPORT_NAME unisph POSITION_INDEPENDENT_CODE ON)
 
