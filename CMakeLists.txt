@@ -33,6 +33,9 @@ set(UNISPH_SIMD "${UNISPH_SIMD_DEFAULT}" CACHE STRING "SIMD level of unisph's ta
 set_property(CACHE UNISPH_SIMD PROPERTY STRINGS AUTO NONE AVX2 AVX512 NATIVE)
 string(TOUPPER "${UNISPH_SIMD}" UNISPH_SIMD_CHOICE)
 if(UNISPH_NATIVE)
+  # Kept so that the commands of earlier measurements (docs/performance.md) still configure.
+  message(DEPRECATION "UNISPH_NATIVE=ON is UNISPH_SIMD=NATIVE; use that")
+  set(UNISPH_SIMD NATIVE CACHE STRING "SIMD level of unisph's targets: AUTO NONE AVX2 AVX512 NATIVE" FORCE)
   set(UNISPH_SIMD_CHOICE NATIVE)
 endif()
 if(NOT UNISPH_SIMD_CHOICE MATCHES "^(AUTO|NONE|AVX2|AVX512|NATIVE)$")

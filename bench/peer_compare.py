@@ -9,7 +9,7 @@ the peer tool does), and the ratio unisph / peer. unisph's time is its solver st
                           [--threads N] [--methods dfsph,iisph] [--no-peer] [--out DIR]
                           [--repeats K]
 
-Builds a native Release tree (build/native, -DUNISPH_NATIVE=ON: the peer wheel uses AVX2)
+Builds a native Release tree (build/native, -DUNISPH_SIMD=NATIVE: the peer wheel uses AVX2)
 unless --cli names a binary. The machine is shared: compare ratios within one run. With
 --repeats K each method runs K unisph/peer pairs, one code after the other; the table has a
 row per run and the ratio of each pair, and a last line per method gives the median of the
@@ -40,7 +40,7 @@ def sh(cmd, **kw):
 cli = a.cli
 if cli is None:
     build = os.path.join(root, "build", "native")
-    sh(["cmake", "-S", root, "-B", build, "-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release", "-DUNISPH_NATIVE=ON",
+    sh(["cmake", "-S", root, "-B", build, "-G", "Ninja", "-DCMAKE_BUILD_TYPE=Release", "-DUNISPH_SIMD=NATIVE",
         "-DUNISPH_BUILD_TESTS=OFF"], stdout=subprocess.DEVNULL)
     sh(["cmake", "--build", build, "--target", "unisph_cli"], stdout=subprocess.DEVNULL)
     cli = os.path.join(build, "bin", "unisph")
