@@ -246,7 +246,7 @@ inline const std::array<Field<Time>, 10> time_fields{{
     {.key = "reject_speed_factor", .member = &Time::reject_speed_factor,
      .help = "reject when max|v| dt > f cfl dx; 0: off", .range = non_negative},
     {.key = "reject_density_error", .member = &Time::reject_density_error,
-     .help = "reject when max_i rho_i/rho0 - 1 exceeds it; 0: off", .range = non_negative},
+     .help = "reject when max_i rho_i/rho0 - 1 exceeds it and the start state's; 0: off", .range = non_negative},
     {.key = "dt_growth", .member = &Time::dt_growth, .help = "dt growth per step after a rejection, >= 1",
      .range = at_least(1.0)},
 }};

@@ -367,6 +367,25 @@ TEST_CASE("rejection_exhausted_throws") {
   CHECK(s.steps() == 0);
 }
 
+TEST_CASE("density_bound_keeps_inherited_error") {
+  // time.reject_density_error far below what any step reaches: a try is rejected for the error
+  // it adds beyond the start state's, and where halving dt stops lowering it (the error the
+  // state already carries) the best try is kept. With an absolute bound every try would be
+  // rejected and the run would end after max_retries (as it did at 5 % on stability_column_2d).
+  SolverConfig c = base_config(Method::iisph);
+  c.reject_density_error = 1e-9;
+  c.max_retries = 12;
+  c.dt_min = 1e-12;
+  int kept = 0;
+  Solver2 s(column_scene(1.0, 0.5, 0.05), c, [&](LogLevel l, std::string_view msg) {
+    if (l == LogLevel::warning && msg.find("did not lower") != std::string_view::npos) ++kept;
+  });
+  for (int k = 0; k < 20; ++k) s.step();
+  CHECK(s.steps() == 20);
+  CHECK_MSG(kept > 0, kept);
+  CHECK_MSG(max_speed(s) < 0.1, max_speed(s));
+}
+
 TEST_CASE("dt_min_collapse_warned") {
   // dt_min = dt_max: every step runs at dt_min, and 100 in a row are reported.
   SolverConfig c = base_config(Method::iisph);

@@ -9,6 +9,7 @@
 
 #include "../support/check.hpp"
 #include "unisph/boundary/samplers.hpp"
+#include "unisph/boundary/wall_terms.hpp"
 #include "unisph/boundary/walls.hpp"
 #include "unisph/kernel/cubic_spline.hpp"
 #include "unisph/neighbor/neighbor_search.hpp"
@@ -141,4 +142,53 @@ TEST_CASE("wall velocity: a linear shear is mirrored about the wall surface") {
     ++checked;
   }
   CHECK(checked > 10);
+}
+
+TEST_CASE("wall pressure: the PPE diagonal holds the samples' dependence on p_i") {
+  // The extrapolated p_b follows p_i with weight W_bi / sum_f W_bf: the wall force on i from a
+  // unit pressure at i alone, sum_b Psi_b p_b gradW_ib with p_b its extrapolation, must be the
+  // self-term the diagonal gets (wall_pressure_self_row); without it Jacobi at omega = 1
+  // overshoots near walls (stability.relaxation).
+  using V = Vec<2, double>;
+  Tank t(0.1);
+  const BoundaryView<2, double> w = t.walls.view(t.scene.boundary);
+  const Index n = t.scene.fluid.size();
+  std::vector<double> unit(static_cast<std::size_t>(n), 0.0), pb(static_cast<std::size_t>(t.scene.boundary.size()));
+  int checked = 0;
+  for (Index i = 0; i < n; i += 7) {
+    if (w.pairs->list.begin(i) == w.pairs->list.end(i)) continue;  // no wall neighbour
+    unit[i] = 1;
+    extrapolate_to_samples<2, double>(w, [&](Index f) { return unit[f]; }, pb);
+    unit[i] = 0;
+    const V force = wall_pressure_gradient_row<2, double>(i, w, pb);
+    const V self = wall_pressure_self_row<2, double>(i, w);
+    CHECK_MSG((force - self).norm() <= 1e-12 * std::max(1.0, self.norm()), "particle " << i);
+    CHECK(self.norm() > 0);
+    ++checked;
+  }
+  CHECK_MSG(checked > 5, checked);
+}
+
+TEST_CASE("wall pressure: samples above the free surface do not pull the fluid") {
+  // A sample above every fluid neighbour has a negative hydrostatic part; given the fluid
+  // pressure, add_wall_hydrostatic_pressure bounds it so that the sample's whole pressure is
+  // >= 0. Without the pressure the bound is off, and the tank (walls to y = 1, water to 0.6)
+  // has such samples.
+  using V = Vec<2, double>;
+  Tank t(0.0);
+  const BoundaryView<2, double> w = t.walls.view(t.scene.boundary);
+  const auto x = std::span<const V>(t.scene.fluid.x());
+  std::vector<V> a(t.p.size(), V::Zero());
+  std::vector<double> shepard(static_cast<std::size_t>(t.scene.boundary.size()));
+  const auto lowest = [&](std::span<const double> p) {
+    add_wall_hydrostatic_pressure<2, double>(w, t.scene.domain, x, t.scene.boundary.x(), t.rho, V(0, -kG), a, p);
+    extrapolate_to_samples<2, double>(w, [&](Index f) { return t.p[f]; }, shepard);
+    double low = 0;
+    for (std::size_t b = 0; b < shepard.size(); ++b) low = std::min(low, w.p_g[b] + shepard[b]);
+    return low;
+  };
+  const double unbounded = lowest({});
+  CHECK_MSG(unbounded < -0.1 * kRho0 * kG * Tank::dx, "lowest unbounded sample pressure " << unbounded);
+  const double bounded = lowest(t.p);
+  CHECK_MSG(bounded >= -1e-9, "lowest bounded sample pressure " << bounded);
 }

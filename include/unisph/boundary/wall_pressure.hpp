@@ -87,6 +87,22 @@ void extrapolate_wall_velocity(const BoundaryView<Dim, Scalar>& wall, std::span<
   });
 }
 
+/// s_i = sum_b Psi_b (dp_b/dp_i) gradW_ib of row i, dp_b/dp_i = W_bi / sum_f W_bf: how the
+/// extrapolated samples' pressure follows p_i, the part of the wall force on i that belongs on
+/// the PPE diagonal (ppe_diagonal_row). Without it the diagonal is too small near walls and
+/// Jacobi at omega = 1 overshoots there (stability.relaxation).
+template <int Dim, class Scalar>
+inline Vec<Dim, Scalar> wall_pressure_self_row(Index i, const BoundaryView<Dim, Scalar>& wall) {
+  const auto& fb = *wall.pairs;
+  const auto& inv_wsum = wall.rows->inv_wsum;
+  Vec<Dim, Scalar> s = Vec<Dim, Scalar>::Zero();
+  for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
+    const Index b = fb.list.indices[k];
+    s += (wall.psi[b] * fb.w[k] * inv_wsum[b]) * fb.grad_w[k];
+  }
+  return s;
+}
+
 /// sum_b Psi_b p_b gradW_ib of row i (the wall part of the symmetric pressure force with the
 /// per-sample pressure p_b; the caller divides by rho_i^2, the sample's density taken as rho_i).
 template <int Dim, class Scalar>

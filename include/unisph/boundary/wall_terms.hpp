@@ -3,6 +3,7 @@
 /// §2): density, density rate, the wall-pressure gradient sum, the hydrostatic wall pressure
 /// and the no-slip viscous term. The fluid operators in sph/ call these for their wall part, so
 /// the wall model has one owner (boundary/).
+#include <algorithm>
 #include <span>
 #include <vector>
 
@@ -68,14 +69,24 @@ void compute_wall_gradient(const BoundaryView<Dim, Scalar>& wall, Index n, std::
 /// and slides down a vertical slip wall (16 % of g at h = dx).
 /// With the extrapolated wall pressure (wall.extrapolated_pressure()) the term is that model's
 /// hydrostatic part instead, a_i -= 1/rho_i^2 sum_b Psi_b p_b^g gradW_ib (wall_pressure.hpp).
+/// Given the fluid pressure `p` of the last step (non-empty), p_b^g is bounded below by minus
+/// that pressure extrapolated to the sample, so that the sample's whole pressure stays >= 0: a
+/// sample above the free surface (x_b above every fluid neighbour) has p_b^g < 0, and unbounded
+/// it pulls the surface particles beside the wall up the wall (measured: a resting 0.25 m tank,
+/// dx = 0.02, the top corner particles rising at 0.03 m/s after 0.05 s, 0.12 m/s after 0.2 s).
 template <int Dim, class Scalar>
 void add_wall_hydrostatic_pressure(const BoundaryView<Dim, Scalar>& wall, const Domain<Dim, Scalar>& dom,
                                    std::span<const Vec<Dim, Scalar>> x, std::span<const Vec<Dim, Scalar>> xb,
-                                   std::span<const Scalar> rho, const Vec<Dim, Scalar>& g, std::span<Vec<Dim, Scalar>> a) {
+                                   std::span<const Scalar> rho, const Vec<Dim, Scalar>& g, std::span<Vec<Dim, Scalar>> a,
+                                   std::span<const Scalar> p = {}) {
   if (!wall.present()) return;
   const auto& fb = *wall.pairs;
   if (wall.extrapolated_pressure()) {  // the extrapolated model: p_b^g per sample, then its force
     wall_hydrostatic_samples<Dim, Scalar>(wall, dom, x, xb, rho, g, wall.p_g);
+    if (!p.empty()) {  // wall.p is scratch here: every Jacobi pass rewrites it
+      extrapolate_to_samples<Dim, Scalar>(wall, [&](Index f) { return p[f]; }, wall.p);
+      parallel_for(static_cast<Index>(wall.p_g.size()), [&](Index b) { wall.p_g[b] = std::max(wall.p_g[b], -wall.p[b]); });
+    }
     const auto p_g = std::span<const Scalar>(wall.p_g);
     parallel_for(fb.rows(), [&](Index i) { a[i] -= wall_pressure_gradient_row<Dim, Scalar>(i, wall, p_g) / (rho[i] * rho[i]); });
     return;

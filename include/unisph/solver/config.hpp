@@ -102,8 +102,10 @@ struct SolverConfig {
   double dt_fixed = 0;  ///< > 0: fixed step, CFL off
   /// Step rejection (docs/stability.md): a step whose solve did not converge, whose max speed
   /// broke its own CFL by reject_speed_factor (max|v| dt > f cfl dx), or whose largest density
-  /// error exceeds reject_density_error, is undone and redone with dt/2, at most max_retries
-  /// times; after it dt grows back by at most dt_growth per step.
+  /// error exceeds max(reject_density_error, the start state's largest), is undone and redone
+  /// with dt/2, at most max_retries times (a missed solve or density bound only while halving
+  /// lowers the error by 25 %; then the best try is kept); after it dt grows back by at most
+  /// dt_growth per step.
   bool reject_steps = true;
   int max_retries = 6;
   double reject_speed_factor = 2.0;

@@ -124,13 +124,17 @@ class IncompressibleSolver {
   const char* rejection_reason(double dt) const;
   void restore_checkpoint();
   void log_rejection(double dt, int tries, const char* why, double next_dt) const;
-  double solve_error_ratio() const;
+  double solve_error_ratio(const char* why) const;
   void start_hydrostatic();
   /// The first density solve starts from the hydrostatic pressure (warm start 1) until a step
   /// is accepted (start_hydrostatic).
   bool hydrostatic_pending_ = false;
   /// rejection_reason()'s answer for a missed solve (compared by address).
   static constexpr const char* solve_missed_reason = "a solve missed its tolerance";
+  static constexpr const char* density_bound_reason = "max density error above reject_density_error";
+  /// The density bound of a try: reject_density_error, or the start state's largest error where
+  /// that is higher (a step is rejected for the error it adds, not for the one it inherits).
+  double density_bound() const { return std::max(cfg_.reject_density_error, state_error_.second); }
   [[noreturn]] void throw_exhausted(double dt, int tries, const char* why) const;
   double max_speed() const;
   BoundaryView<Dim, Scalar> wall_view() const { return walls_.view(scene_.boundary); }

@@ -17,7 +17,8 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::non_pressure(Scalar dt) {
   const auto rho = std::span<const Scalar>(f[fields_.rho]);
   const auto x = std::span<const VecT>(f.x());
   if (walls_.present() && cfg_.wall_hydrostatic && g.squaredNorm() > 0)
-    add_wall_hydrostatic_pressure<Dim, Scalar>(wall_view(), scene_.domain, x, scene_.boundary.x(), rho, g, a_np);
+    add_wall_hydrostatic_pressure<Dim, Scalar>(wall_view(), scene_.domain, x, scene_.boundary.x(), rho, g, a_np,
+                                               cfg_.clamp_pressure ? std::span<const Scalar>(f[fields_.p]) : std::span<const Scalar>{});
   const auto v = std::span<const VecT>(f.v());
   const Scalar nu = static_cast<Scalar>(cfg_.viscosity_value);
   switch (cfg_.viscosity) {
@@ -59,7 +60,8 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::ensure_diagonal() {
   parallel_for(f.size(), [&](Index i) {
     drho[i] = density_rate_row<Dim, Scalar>(i, ff_, walls, m, v_now);
     diag_prev[i] = diag0[i];
-    diag0[i] = ppe_diagonal_row(i, ff_, wall_grad[i], m, rho, Scalar(1), gamma, &grad_sum[i]);
+    const VecT self = walls.extrapolated_pressure() ? wall_pressure_self_row<Dim, Scalar>(i, walls) : VecT(VecT::Zero());
+    diag0[i] = ppe_diagonal_row(i, ff_, wall_grad[i], m, rho, Scalar(1), gamma, &grad_sum[i], self);
   });
   diagonal_valid_ = true;
 }
@@ -220,8 +222,7 @@ const char* IncompressibleSolver<Dim, Scalar, Kernel>::rejection_reason(double d
   }
   if (!std::isfinite(last_.max_speed) || !std::isfinite(last_.max_density_error)) return "non-finite state";
   if (time_step_.speed_jump(last_.max_speed, dt)) return "max|v| dt exceeds reject_speed_factor cfl dx";
-  if (cfg_.reject_density_error > 0 && last_.max_density_error > cfg_.reject_density_error)
-    return "max density error above reject_density_error";
+  if (cfg_.reject_density_error > 0 && last_.max_density_error > density_bound()) return density_bound_reason;
   return nullptr;
 }
 
@@ -252,10 +253,12 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::throw_exhausted(double dt, int t
   throw SimulationError(os.str());
 }
 
-/// The largest error of the try's solves relative to each one's tolerance (the measure by
-/// which a shorter retry of a missed solve must improve).
+/// The largest error of the try's solves relative to each one's tolerance, or for a try over the
+/// density bound its largest density error relative to the bound (the measure by which a
+/// shorter retry must improve).
 template <int Dim, class Scalar, class Kernel>
-double IncompressibleSolver<Dim, Scalar, Kernel>::solve_error_ratio() const {
+double IncompressibleSolver<Dim, Scalar, Kernel>::solve_error_ratio(const char* why) const {
+  if (why == density_bound_reason) return last_.max_density_error / density_bound();
   double worst = 0;
   for (std::size_t k = 0; k < last_.solves.size(); ++k) {
     const double tol = is_divergence(cfg_.solves[k]) ? cfg_.divergence_tolerance : cfg_.tolerance;
@@ -281,12 +284,13 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
     const double dt_d = keep_next ? best_dt : fit_to_end(time_step_.choose(max_speed()), max_dt);
     try_step(static_cast<Scalar>(dt_d));
     const char* why = rejecting ? rejection_reason(dt_d) : nullptr;
-    if (keep_next && why == solve_missed_reason) why = nullptr;
+    const bool improvable = why == solve_missed_reason || why == density_bound_reason;
+    if (keep_next && improvable) why = nullptr;
     keep_next = false;
-    if (why == solve_missed_reason) {
-      const double ratio = solve_error_ratio();
+    if (why != nullptr && improvable) {
+      const double ratio = solve_error_ratio(why);
       if (ratio > 0.75 * best_ratio) {  // halving did not help: keep the best try
-        log_rejection(dt_d, tries + 1, "a shorter step did not lower the solve's error", best_dt);
+        log_rejection(dt_d, tries + 1, "a shorter step did not lower the error", best_dt);
         keep_next = true;
         restore_checkpoint();
         continue;

@@ -80,10 +80,13 @@ inline Scalar ppe_product_row(Index i, const PairTable<Dim, Scalar>& ff, const V
 ///   d_ii = -dt^2/rho_i^2 (sum_j m_j gradW_ij + gamma sum_b Psi_b gradW_ib)
 ///   a_ii = sum_j m_j (d_ii - d_ji).gradW_ij + sum_b Psi_b d_ii.gradW_ib,  d_ji = dt^2 m_i/rho_i^2 gradW_ij
 /// `grad_sum_out`, when given, receives G_i = sum_j m_j gradW_ij (computed on the way).
+/// `wall_self`, with the extrapolated wall pressure, is s_i = sum_b Psi_b (dp_b/dp_i) gradW_ib
+/// (wall_pressure_self_row): the samples' pressure follows p_i, and d_ii gains -dt^2/rho_i^2 s_i.
 template <int Dim, class Scalar>
 inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const Vec<Dim, Scalar>& sum_b,
                                std::span<const Scalar> m, std::span<const Scalar> rho, Scalar dt2, Scalar gamma,
-                               Vec<Dim, Scalar>* grad_sum_out = nullptr) {
+                               Vec<Dim, Scalar>* grad_sum_out = nullptr,
+                               const Vec<Dim, Scalar>& wall_self = Vec<Dim, Scalar>::Zero()) {
   const Scalar inv_rho2 = Scalar(1) / (rho[i] * rho[i]);
   // Vectorised across the row's pairs (UNISPH_SIMD_SUM).
   const Index* idx = ff.list.indices.data();
@@ -103,7 +106,7 @@ inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const 
   sum_f[1] = s1;
   if constexpr (Dim == 3) sum_f[Dim - 1] = s2;
   if (grad_sum_out) *grad_sum_out = sum_f;
-  const Vec<Dim, Scalar> d_ii = (-dt2 * inv_rho2) * (sum_f + gamma * sum_b);
+  const Vec<Dim, Scalar> d_ii = (-dt2 * inv_rho2) * (sum_f + gamma * sum_b + wall_self);
   return d_ii.dot(sum_f + sum_b) - dt2 * m[i] * inv_rho2 * sum_sq;
 }
 
