@@ -214,3 +214,50 @@ TEST_CASE("two sets are independent values") {
   CHECK((a.x()[0] == Vec<2, double>(1, 2)));
   CHECK(c.push_back(Vec<2, double>::Zero(), Vec<2, double>::Zero()) == 1 && c.id()[1] == 1);
 }
+
+TEST_CASE("save_columns / restore_columns put the saved fields back, order included") {
+  // The step rejection's checkpoint: the role_reorder fields saved, a try that changes and
+  // reorders them, then the saved state back; a field without the role is left as the try left it.
+  using Set = ParticleSet<2, double>;
+  Set s;
+  const auto p = s.add_scalar("p", "Pa", role_reorder);
+  const auto scratch = s.add_scalar("scratch", "1", role_none);
+  for (int k = 0; k < 5; ++k) s.push_back(vec_of<2, double>(k), vec_of<2, double>(-k));
+  for (Index i = 0; i < 5; ++i) s[p][i] = 10.0 * double(i);
+  std::vector<Set::Column> saved;
+  s.save_columns(role_reorder, saved);
+  CHECK(saved.size() == 4);  // position, velocity, id, p
+  const std::vector<Index> perm{4, 2, 0, 3, 1};
+  s.reorder(perm);
+  for (Index i = 0; i < 5; ++i) {
+    s[p][i] += 1;
+    s.x()[i][0] += 1;
+    s[scratch][i] = 7;
+  }
+  s.save_columns(role_reorder, saved);  // a second save reuses the buffers
+  s.restore_columns(role_reorder, saved);
+  CHECK(s.x()[0][0] == 4.0 + 1 && s[p][0] == 41.0);  // the state of the second save
+  std::vector<Set::Column> first;
+  Set t;
+  const auto tp = t.add_scalar("p", "Pa", role_reorder);
+  t.add_scalar("scratch", "1", role_none);
+  for (int k = 0; k < 5; ++k) t.push_back(vec_of<2, double>(k), vec_of<2, double>(-k));
+  for (Index i = 0; i < 5; ++i) t[tp][i] = 10.0 * double(i);
+  t.save_columns(role_reorder, first);
+  t.reorder(perm);
+  t[tp][0] = -1;
+  t.restore_columns(role_reorder, first);
+  for (Index i = 0; i < 5; ++i) {
+    CHECK(t.id()[i] == i);
+    CHECK(t[tp][i] == 10.0 * double(i));
+    CHECK(t.x()[i] == (vec_of<2, double>(double(i))));
+  }
+  std::vector<Set::Column> wrong(2, Set::Column(std::in_place_index<0>));
+  bool threw = false;
+  try {
+    t.restore_columns(role_reorder, wrong);
+  } catch (const std::invalid_argument&) {
+    threw = true;
+  }
+  CHECK(threw);
+}

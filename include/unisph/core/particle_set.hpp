@@ -130,6 +130,32 @@ class ParticleSet {
     }
   }
 
+  /// Copies the columns of the fields that have every role in `mask` into `out`, in slot order
+  /// (reusing out's buffers: no allocation once sized). With role_reorder that is every field
+  /// that carries state across a step; the others are recomputed each step (see reorder()).
+  void save_columns(unsigned mask, std::vector<Column>& out) const {
+    std::size_t k = 0;
+    for (std::size_t s = 0; s < cols_.size(); ++s) {
+      if ((info_[s].roles & mask) != mask) continue;
+      if (k == out.size()) out.emplace_back(cols_[s]);
+      else out[k] = cols_[s];
+      ++k;
+    }
+    out.resize(k, Column(std::in_place_index<0>));
+  }
+  /// Puts back what save_columns(mask, saved) copied (the same mask, no field registered or
+  /// particle added since); the other fields keep their values.
+  void restore_columns(unsigned mask, const std::vector<Column>& saved) {
+    std::size_t count = 0;
+    for (std::size_t s = 0; s < cols_.size(); ++s) count += (info_[s].roles & mask) == mask ? 1 : 0;
+    if (count != saved.size()) throw std::invalid_argument("restore_columns: saved columns do not match the fields");
+    std::size_t k = 0;
+    for (std::size_t s = 0; s < cols_.size(); ++s)
+      if ((info_[s].roles & mask) == mask) cols_[s] = saved[k++];
+    const auto n = std::visit([](const auto& vec) { return vec.size(); }, cols_[x_.slot]);
+    if (static_cast<Index>(n) != n_) resize(static_cast<Index>(n));  // the other fields follow the count
+  }
+
   const std::vector<FieldInfo>& fields() const { return info_; }
   const Column& column(std::size_t slot) const { return cols_.at(slot); }
 

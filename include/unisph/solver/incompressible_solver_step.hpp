@@ -226,11 +226,13 @@ const char* IncompressibleSolver<Dim, Scalar, Kernel>::rejection_reason(double d
   return nullptr;
 }
 
-/// Puts the state saved before the try back (positions, velocities, every solve's pressure,
-/// in the particle order of then) and rebuilds the neighbourhood.
+/// Puts the state saved before the try back (positions, velocities, every solve's pressure, the
+/// PPE diagonal: the role_reorder fields, in the particle order of then) and rebuilds the
+/// neighbourhood. The reported pressure and the density are not reordered by a try's rebuild
+/// (role_output only) and are recomputed before they are read again.
 template <int Dim, class Scalar, class Kernel>
 void IncompressibleSolver<Dim, Scalar, Kernel>::restore_checkpoint() {
-  scene_.fluid = checkpoint_;
+  scene_.fluid.restore_columns(role_reorder, checkpoint_);
   rebuild();
 }
 
@@ -277,7 +279,7 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
   const auto t_begin = Clock::now();
   if (!valid_) rebuild();
   const bool rejecting = cfg_.reject_steps;
-  if (rejecting) checkpoint_ = scene_.fluid;
+  if (rejecting) scene_.fluid.save_columns(role_reorder, checkpoint_);
   double best_dt = 0, best_ratio = std::numeric_limits<double>::infinity();
   bool keep_next = false;
   for (int tries = 0;; ++tries) {
