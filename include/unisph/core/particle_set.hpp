@@ -136,7 +136,7 @@ class ParticleSet {
   void save_columns(unsigned mask, std::vector<Column>& out) const {
     std::size_t k = 0;
     for (std::size_t s = 0; s < cols_.size(); ++s) {
-      if ((info_[s].roles & mask) != mask) continue;
+      if (!has_roles(s, mask)) continue;
       if (k == out.size()) out.emplace_back(cols_[s]);
       else out[k] = cols_[s];
       ++k;
@@ -147,11 +147,11 @@ class ParticleSet {
   /// particle added since); the other fields keep their values.
   void restore_columns(unsigned mask, const std::vector<Column>& saved) {
     std::size_t count = 0;
-    for (std::size_t s = 0; s < cols_.size(); ++s) count += (info_[s].roles & mask) == mask ? 1 : 0;
+    for (std::size_t s = 0; s < cols_.size(); ++s) count += has_roles(s, mask) ? 1 : 0;
     if (count != saved.size()) throw std::invalid_argument("restore_columns: saved columns do not match the fields");
     std::size_t k = 0;
     for (std::size_t s = 0; s < cols_.size(); ++s)
-      if ((info_[s].roles & mask) == mask) cols_[s] = saved[k++];
+      if (has_roles(s, mask)) cols_[s] = saved[k++];
     const auto n = std::visit([](const auto& vec) { return vec.size(); }, cols_[x_.slot]);
     if (static_cast<Index>(n) != n_) resize(static_cast<Index>(n));  // the other fields follow the count
   }
@@ -168,6 +168,8 @@ class ParticleSet {
   }
 
  private:
+  bool has_roles(std::size_t slot, unsigned mask) const { return (info_[slot].roles & mask) == mask; }
+
   template <class T>
   static T zero_of(const std::vector<T>&) {
     if constexpr (std::is_same_v<T, VecT>) return VecT::Zero();

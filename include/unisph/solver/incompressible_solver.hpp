@@ -171,10 +171,9 @@ class IncompressibleSolver {
   /// that of the one before, which every solve's previous call ran at (the warm start's scale).
   bool diagonal_valid_ = false;
   double t_ = 0;
-  /// The fluid before the step being tried (SolverConfig::reject_steps): restored when a try is
-  /// rejected. A whole copy: the Morton reorder of the try moves every reorder field.
-  /// The fluid's role_reorder fields before the current try (step rejection): every field that
-  /// carries state across a step, not the scratch that each step recomputes.
+  /// The fluid's role_reorder fields before the step being tried (SolverConfig::reject_steps),
+  /// restored when a try is rejected: every field that carries state across a step (the try's
+  /// Morton reorder moves them all), not the scratch that each step recomputes.
   std::vector<typename ParticleSet<Dim, Scalar>::Column> checkpoint_;
   /// density_error() and max_density_error() of the state a step starts from (set at
   /// construction and by finish_step; the step rejection compares a try's solves with them)

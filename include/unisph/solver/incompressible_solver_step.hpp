@@ -286,10 +286,10 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
     const double dt_d = keep_next ? best_dt : fit_to_end(time_step_.choose(max_speed()), max_dt);
     try_step(static_cast<Scalar>(dt_d));
     const char* why = rejecting ? rejection_reason(dt_d) : nullptr;
-    const bool improvable = why == solve_missed_reason || why == density_bound_reason;
-    if (keep_next && improvable) why = nullptr;
+    bool improvable = why == solve_missed_reason || why == density_bound_reason;
+    if (keep_next && improvable) why = nullptr, improvable = false;
     keep_next = false;
-    if (why != nullptr && improvable) {
+    if (improvable) {
       const double ratio = solve_error_ratio(why);
       if (ratio > 0.75 * best_ratio) {  // halving did not help: keep the best try
         log_rejection(dt_d, tries + 1, "a shorter step did not lower the error", best_dt);
