@@ -30,6 +30,7 @@ SolverConfig solver_config(const io::Case& c) {
   cfg.boundary_pressure = s.boundary_pressure;
   cfg.boundary_velocity = s.boundary_velocity;
   cfg.cfl = c.time.cfl;
+  cfg.cfl_pressure = c.time.cfl_pressure;
   cfg.dt_min = c.time.dt_min;
   cfg.dt_max = c.time.dt_max;
   cfg.dt_fixed = c.time.dt_fixed.value_or(0.0);

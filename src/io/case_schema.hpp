@@ -234,9 +234,11 @@ inline const std::array<Field<Solver>, 18> solver_fields{{
 }};
 inline const Section<Solver> solver_section{"solver", solver_fields};
 
-inline const std::array<Field<Time>, 10> time_fields{{
+inline const std::array<Field<Time>, 11> time_fields{{
     {.key = "end", .member = &Time::end, .help = "[s]", .range = positive, .required = true},
     {.key = "cfl", .member = &Time::cfl, .help = "lambda in dt = lambda dx / max|v|", .range = open_closed(0.0, 1.0)},
+    {.key = "cfl_pressure", .member = &Time::cfl_pressure,
+     .help = "lambda_p in dt <= lambda_p dx / sqrt(max p / rho0); 0: off", .range = non_negative},
     {.key = "dt_min", .member = &Time::dt_min, .help = "[s], <= dt_max", .range = positive},
     {.key = "dt_max", .member = &Time::dt_max, .help = "[s]", .range = positive},
     {.key = "dt_fixed", .member = &Time::dt_fixed, .help = "[s], <= end: a constant dt, CFL and bounds unused",

@@ -26,6 +26,7 @@ stability_check(pressure_noise pressure_noise 300)
 stability_check(relaxation relaxation 300)
 stability_check(step_and_tolerance step_and_tolerance 300)
 stability_check(end_step end_step 300)
+stability_check(resting_tank resting_tank 300)
 # One test per method (each 11-40 s on one core), so that ctest -j2 runs them side by side.
 foreach(method iisph dfsph iisph-ric)
   unisph_add_test(NAME stability.refinement_guard.${method}

@@ -137,6 +137,7 @@ class IncompressibleSolver {
   double density_bound() const { return std::max(cfg_.reject_density_error, state_error_.second); }
   [[noreturn]] void throw_exhausted(double dt, int tries, const char* why) const;
   double max_speed() const;
+  double pressure_cfl_scale() const;
   BoundaryView<Dim, Scalar> wall_view() const { return walls_.view(scene_.boundary); }
   /// gamma of the PPE's wall term: the mirror model's, or 1 where the wall pressure is
   /// extrapolated (its p_b enters explicitly, jacobi_pressure_pass).
@@ -164,6 +165,7 @@ class IncompressibleSolver {
   PairTable<Dim, Scalar> ff_;
   PairBuilder<Dim, Scalar> ff_builder_;
   TimeStepControl time_step_;
+  double p_scale_ = 0;  ///< pressure_cfl_scale() of the start or of the last accepted step
   std::vector<Index> order_;
   bool valid_ = false;
   std::int64_t searches_ = 0;
@@ -226,6 +228,7 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
   last_.time.solve.assign(cfg_.solves.size(), 0.0);
   rebuild();
   start_hydrostatic();
+  p_scale_ = pressure_cfl_scale();  // the hydrostatic start's, else 0
   state_error_ = {density_error(), max_density_error()};
 }
 

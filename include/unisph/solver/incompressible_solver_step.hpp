@@ -159,6 +159,27 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::sum_pressures() {
   });
 }
 
+/// The pressure scale of the pressure CFL, p/rho0: the largest reported fluid pressure, at most
+/// the hydrostatic pressure of the fluid's whole height along gravity, |g| (max - min of x.g/|g|)
+/// (0 without gravity). The bound keeps out what does not last: a density-type solve meets a
+/// density deviation d within one step with p ~ d dx^2/dt^2, so a step limited by such a
+/// pressure would shrink itself without end (measured on Taylor-Green without gravity: dt
+/// 1e-6 s and exit 1 at t = 0.046 s); an impact's peak lasts a few steps.
+template <int Dim, class Scalar, class Kernel>
+double IncompressibleSolver<Dim, Scalar, Kernel>::pressure_cfl_scale() const {
+  const VecT g = gravity();
+  const double gn = double(g.norm());
+  const Index n = scene_.fluid.size();
+  if (!(gn > 0) || n == 0) return 0.0;
+  const VecT e = g / static_cast<Scalar>(gn);
+  const auto x = std::span<const VecT>(scene_.fluid.x());
+  const auto p = scene_.fluid[fields_.p];
+  const double lo = -parallel_max<double>(n, -std::numeric_limits<double>::infinity(), [&](Index i) { return -double(x[i].dot(e)); });
+  const double hi = parallel_max<double>(n, -std::numeric_limits<double>::infinity(), [&](Index i) { return double(x[i].dot(e)); });
+  const double p_max = parallel_max<double>(n, 0.0, [&](Index i) { return double(p[i]); });
+  return std::min(p_max / double(scene_.rho0), gn * (hi - lo));
+}
+
 template <int Dim, class Scalar, class Kernel>
 double IncompressibleSolver<Dim, Scalar, Kernel>::max_speed() const {
   // Spans taken after the step's reorder (rebuild() moves the fields).
@@ -283,7 +304,7 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
   double best_dt = 0, best_ratio = std::numeric_limits<double>::infinity();
   bool keep_next = false;
   for (int tries = 0;; ++tries) {
-    const double dt_d = keep_next ? best_dt : fit_to_end(time_step_.choose(max_speed()), max_dt);
+    const double dt_d = keep_next ? best_dt : fit_to_end(time_step_.choose(max_speed(), p_scale_), max_dt);
     try_step(static_cast<Scalar>(dt_d));
     const char* why = rejecting ? rejection_reason(dt_d) : nullptr;
     bool improvable = why == solve_missed_reason || why == density_bound_reason;
@@ -304,6 +325,7 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
       hydrostatic_pending_ = false;
       time_step_.accept(dt_d);
       sum_pressures();
+      p_scale_ = pressure_cfl_scale();
       finish_step(dt_d, t_begin);
       alpha_control_.after_step(last_.density_error, cfg_.solves);  // solver.alpha = "auto" (alpha_control.hpp)
       return last_;

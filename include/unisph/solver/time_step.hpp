@@ -12,6 +12,12 @@ namespace unisph {
 /// Advective CFL step dt = lambda dx / max|v| (dt_max when the fluid is at rest).
 inline double cfl_step(double cfl, double dx, double vmax, double dt_max) { return vmax > 0 ? cfl * dx / vmax : dt_max; }
 
+/// Pressure CFL dt = lambda_p dx / sqrt(p_max / rho0), `p_rho` = p_max / rho0 (SolverConfig::
+/// cfl_pressure); infinite where there is no positive pressure.
+inline double pressure_step(double cfl_p, double dx, double p_rho) {
+  return p_rho > 0 ? cfl_p * dx / std::sqrt(p_rho) : std::numeric_limits<double>::infinity();
+}
+
 /// Explicit viscous limit of the Laplacian viscosity (Morris et al. 1997): dt <= 0.125 h^2 / nu.
 inline double viscous_step(double h, double nu) { return 0.125 * h * h / nu; }
 
@@ -29,21 +35,23 @@ inline double fit_to_end(double dt, double max_dt) {
   return dt;
 }
 
-/// The step of a solver configuration: fixed, or the CFL step clamped to [dt_min, dt_max] and
-/// bounded by the viscous limit when the Laplacian viscosity is on.
+/// The step of a solver configuration: fixed, or the smaller of the CFL and pressure CFL steps
+/// clamped to [dt_min, dt_max] and bounded by the viscous limit when the Laplacian viscosity is on.
 class TimeStepControl {
  public:
   TimeStepControl() = default;
   TimeStepControl(const SolverConfig& cfg, double dx, double h)
       : fixed_(cfg.dt_fixed), cfl_(cfg.cfl), dt_min_(cfg.dt_min), dt_max_(cfg.dt_max),
         nu_(cfg.viscosity == ViscosityModel::laplacian ? cfg.viscosity_value : 0.0), dx_(dx), h_(h),
-        growth_(cfg.dt_growth), speed_factor_(cfg.reject_speed_factor) {}
+        growth_(cfg.dt_growth), speed_factor_(cfg.reject_speed_factor), cfl_p_(cfg.cfl_pressure) {}
 
-  /// The step for a fluid whose largest speed is `vmax`, before fit_to_end: the CFL step, at
-  /// most the cap left by a rejection (which grows by dt_growth per accepted step).
-  double choose(double vmax) const {
+  /// The step for a fluid whose largest speed is `vmax` and largest pressure p_rho rho0,
+  /// before fit_to_end: the CFL and pressure CFL steps, at most the cap left by a rejection
+  /// (which grows by dt_growth per accepted step).
+  double choose(double vmax, double p_rho = 0) const {
     if (fixed_ > 0) return std::min(fixed_, cap_);
     double dt = cfl_step(cfl_, dx_, vmax, dt_max_);
+    if (cfl_p_ > 0) dt = std::min(dt, pressure_step(cfl_p_, dx_, p_rho));
     dt = std::clamp(dt, dt_min_, dt_max_);
     if (nu_ > 0) dt = std::min(dt, viscous_step(h_, nu_));
     return std::max(dt_min_, std::min(dt, cap_));
@@ -68,7 +76,7 @@ class TimeStepControl {
 
  private:
   double fixed_ = 0, cfl_ = 0.4, dt_min_ = 1e-6, dt_max_ = 5e-3, nu_ = 0, dx_ = 0, h_ = 0;
-  double growth_ = 1.2, speed_factor_ = 2;
+  double growth_ = 1.2, speed_factor_ = 2, cfl_p_ = 0;
   double cap_ = std::numeric_limits<double>::infinity();
 };
 

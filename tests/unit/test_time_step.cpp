@@ -1,0 +1,66 @@
+// Time-step control (solver/time_step.hpp): the CFL and pressure CFL criteria, which one binds,
+// the pressure CFL's off switch, the fixed step that ignores both, and the rejection cap.
+#include <cmath>
+#include <limits>
+
+#include "../support/check.hpp"
+#include "unisph/solver/time_step.hpp"
+
+using namespace unisph;
+
+namespace {
+SolverConfig config(double cfl_pressure) {
+  SolverConfig cfg;
+  cfg.cfl = 0.4;
+  cfg.cfl_pressure = cfl_pressure;
+  cfg.dt_min = 1e-6;
+  cfg.dt_max = 5e-3;
+  return cfg;
+}
+}  // namespace
+
+TEST_CASE("time_step.pressure_step_formula") {
+  // 0.5 dx / sqrt(p/rho0): water 0.25 m deep (p/rho0 = g H = 2.4525 m^2/s^2) at dx = 0.005.
+  CHECK_NEAR(pressure_step(0.5, 0.005, 9.81 * 0.25), 0.5 * 0.005 / std::sqrt(9.81 * 0.25), 1e-15);
+  CHECK(pressure_step(0.5, 0.005, 0.0) == std::numeric_limits<double>::infinity());
+}
+
+TEST_CASE("time_step.pressure_cfl_binds_a_fluid_at_rest") {
+  // At rest the velocity CFL gives dt_max; the resting tank at dx = 0.005 blows up there
+  // (docs/stability.md, "The pressure CFL"): the pressure CFL must take over.
+  const TimeStepControl c(config(0.5), 0.005, 0.005);
+  const double p_rho = 9.81 * 0.25;
+  CHECK_NEAR(c.choose(0.0, 0.0), 5e-3, 1e-15);                                  // no pressure: dt_max
+  CHECK_NEAR(c.choose(0.0, p_rho), 0.5 * 0.005 / std::sqrt(p_rho), 1e-15);      // 1.6e-3 s
+  // A fast flow: the velocity CFL is the smaller one and binds.
+  CHECK_NEAR(c.choose(10.0, p_rho), 0.4 * 0.005 / 10.0, 1e-15);
+  // Coarse: the pressure CFL step exceeds dt_max, which binds.
+  const TimeStepControl coarse(config(0.5), 0.05, 0.05);
+  CHECK_NEAR(coarse.choose(0.0, p_rho), 5e-3, 1e-15);
+}
+
+TEST_CASE("time_step.pressure_cfl_off_and_fixed_step") {
+  const TimeStepControl off(config(0.0), 0.005, 0.005);
+  CHECK_NEAR(off.choose(0.0, 1e6), 5e-3, 1e-15);
+  SolverConfig fixed = config(0.5);
+  fixed.dt_fixed = 2e-3;
+  const TimeStepControl f(fixed, 0.005, 0.005);
+  CHECK_NEAR(f.choose(0.0, 1e6), 2e-3, 1e-15);
+}
+
+TEST_CASE("time_step.dt_min_floors_the_pressure_cfl") {
+  // A pressure scale that would ask for less than dt_min gets dt_min (the run then says so:
+  // dt_min_warn_steps), never a step below it.
+  const TimeStepControl c(config(0.5), 0.005, 0.005);
+  CHECK_NEAR(c.choose(0.0, 1e12), 1e-6, 1e-18);
+}
+
+TEST_CASE("time_step.rejection_cap_and_growth") {
+  TimeStepControl c(config(0.5), 0.005, 0.005);
+  const double p_rho = 9.81 * 0.25;
+  const double dt = c.choose(0.0, p_rho);
+  CHECK(c.reject(dt));
+  CHECK_NEAR(c.choose(0.0, p_rho), 0.5 * dt, 1e-15);
+  c.accept(0.5 * dt);
+  CHECK_NEAR(c.choose(0.0, p_rho), 0.5 * dt * 1.2, 1e-15);
+}
