@@ -19,19 +19,21 @@ import common
 # (hydrostatic_{2d,3d}_ci.toml: dx = 0.05 / 0.1, nu = 0.05, tolerance 1e-4, t = 5 s).
 # Set from the runs of the commit that introduced them; see docs/validation.md.
 BOUNDS = {
-    # Bottom pressure: gate 2 %. Measured 2D: iisph +2.11 %, dfsph +2.21 %, iisph-ric +2.11 %
-    # (the first particle rows above the floor carry 5-10 % too much pressure: the probe at
-    # y = 0.1 reads +8 %); 3D (dx 0.1): +0.08 %, +1.6 %, +0.18 % (passes).
+    # Bottom pressure: gate 2 %. Measured with the extrapolated wall (the default since the
+    # commit that set these), 2D: iisph +1.84 %, dfsph +2.22 %, iisph-ric +1.92 %; 3D (dx 0.1,
+    # 9 particle layers): +2.63 %, +2.39 %, +0.75 %. 3D misses only at the CI spacing: at the
+    # full spacing (hydrostatic_3d.toml, dx 0.05) iisph and dfsph give +0.30 % and +0.31 %
+    # (the mirror wall: +0.47 %, +0.49 %; at dx 0.1 +1.8 %, +0.3 %); docs/validation.md.
     ("p0", 2): 0.025,
-    # Per-particle R^2 of p(y): gate 0.99. Measured 2D 0.984-0.985, 3D 0.958-0.964 (the
+    ("p0", 3): 0.03,
+    # Per-particle R^2 of p(y): gate 0.99. Measured 2D 0.981-0.984, 3D 0.973-0.978 (the
     # pressure noise; the layer-averaged profile is reported beside it).
     ("r2", 2): 0.975,
-    ("r2", 3): 0.94,
-    # max|v| / sqrt(gH): gate 1e-3. Measured 2D: iisph 7.5e-3, dfsph 9.4e-3, iisph-ric 7.2e-3;
-    # 3D: 1.39e-2, 2.32e-2, 1.21e-2 (the pressure noise of a Jacobi solve stopped at the
-    # tolerance); bound 1.5x the worst.
-    ("vmax", 2): 1.4e-2,
-    ("vmax", 3): 3.5e-2,
+    ("r2", 3): 0.96,
+    # max|v| / sqrt(gH): gate 1e-3. Measured 2D: iisph 6.5e-3, dfsph 7.1e-3, iisph-ric 7.5e-3;
+    # 3D: 5.4e-3, 6.9e-3, 5.1e-3 (mirror wall 3D: 1.36e-2, 1.13e-2, -); bound 1.5x the worst.
+    ("vmax", 2): 1.2e-2,
+    ("vmax", 3): 1.1e-2,
 }
 
 

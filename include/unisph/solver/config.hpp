@@ -85,7 +85,7 @@ struct SolverConfig {
   double boundary_gamma = 2.0;         ///< gamma of the boundary pressure term (method.md §2): 2 = p_b = p_i
   bool wall_hydrostatic = true;        ///< extrapolate the mirrored wall pressure hydrostatically
   // Boundary model (boundary/wall_pressure.hpp, method.md §2.1).
-  BoundaryPressure boundary_pressure = BoundaryPressure::mirror;  // extrapolate: opt-in, method.md §2.1
+  BoundaryPressure boundary_pressure = BoundaryPressure::extrapolate;  // the default since the pressure CFL: method.md §2.1
   BoundaryVelocity boundary_velocity = BoundaryVelocity::extrapolate;  // measured: method.md §2.1
   /// Density-invariance solves (not the blended one) converge only when also max_i e_i / rho0 <= local_tolerance_factor *
   /// tolerance (a bound per particle; the average alone lets a column of N rows compress its
