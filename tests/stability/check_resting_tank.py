@@ -5,13 +5,13 @@ At rest every velocity should stay 0. No particle of a tank at rest can be faste
 from the surface to the floor, sqrt(2 g H) = 2.21 m/s (1.41 sqrt(g H)), without energy that the
 solver made: that bound is asserted for every method. Without the pressure CFL
 (time.cfl_pressure = 0, the rule before it) the tank runs at dt_max = 5e-3 s, where
-dt sqrt(p_max/rho0) / dx = 1.57 exceeds the measured stability limit of 1.1-1.6 (docs/stability.md,
+dt sqrt(g H) / dx = 1.57 exceeds the measured stability limit of 1.1-1.6 (docs/stability.md,
 "The pressure CFL"): IISPH then reaches ~200 sqrt(g H) by t = 0.07 s. That known failure is
 asserted too, so that the check shows what the criterion does.
 
-What is not asserted, because it is a miss: the tank does not stay at rest. With the pressure CFL
-max|v| is 0.2-0.6 sqrt(g H) by 0.1 s and 0.5-1.05 sqrt(g H) by 0.3 s with the mirror wall
-(bench/resting_tank.py prints it); the note lines report it.
+What is not asserted, because it is a miss: the tank does not stay at rest. With the defaults
+(pressure CFL, extrapolated wall) max|v| is 0.1-0.3 sqrt(g H) by 0.3 s at dx = 0.005 (0.6-1.1 on
+the mirror wall; bench/resting_tank.py prints it); the note lines report it.
 
 Cost (1 thread): ~1.5 s per method, ~5 s for the run without the criterion.
 usage: check_resting_tank.py UNISPH WORK_DIR

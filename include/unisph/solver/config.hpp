@@ -97,12 +97,12 @@ struct SolverConfig {
 
   // Time step.
   double cfl = 0.4;
-  /// Pressure CFL: dt <= cfl_pressure dx / sqrt(max_i p_i / rho0) (0: off). The pressure force
-  /// is explicit in the positions: a displacement that leaves every density unchanged (a
-  /// lattice shear or zig-zag) is resisted only by the pressure's kernel-curvature stiffness,
-  /// frequency ~ sqrt(p/rho)/dx, which the PPE does not see; symplectic Euler needs omega dt < 2
-  /// (docs/stability.md, "The pressure CFL": the fluid at rest blows up where dt dx^-1
-  /// sqrt(p_max/rho0) exceeds 1.1-1.6 on three scenes).
+  /// Pressure CFL: dt <= cfl_pressure dx / sqrt(|g| H_f), H_f the fluid's height along gravity
+  /// (0: off; no gravity: no bound). The pressure force is explicit in the positions: a
+  /// displacement that leaves every density unchanged (a lattice shear or zig-zag) is resisted
+  /// only by the pressure's kernel-curvature stiffness, frequency ~ sqrt(p/rho)/dx, which the
+  /// PPE does not see; symplectic Euler needs omega dt < 2 (docs/stability.md, "The pressure
+  /// CFL": the fluid at rest blows up where dt dx^-1 sqrt(p_max/rho0) exceeds 1.33-1.57).
   double cfl_pressure = 0.5;
   double dt_min = 1e-6;
   double dt_max = 5e-3;

@@ -228,7 +228,7 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
   last_.time.solve.assign(cfg_.solves.size(), 0.0);
   rebuild();
   start_hydrostatic();
-  p_scale_ = pressure_cfl_scale();  // the hydrostatic start's, else 0
+  p_scale_ = pressure_cfl_scale();
   state_error_ = {density_error(), max_density_error()};
 }
 

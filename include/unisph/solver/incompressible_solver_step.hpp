@@ -159,12 +159,13 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::sum_pressures() {
   });
 }
 
-/// The pressure scale of the pressure CFL, p/rho0: the largest reported fluid pressure, at most
-/// the hydrostatic pressure of the fluid's whole height along gravity, |g| (max - min of x.g/|g|)
-/// (0 without gravity). The bound keeps out what does not last: a density-type solve meets a
-/// density deviation d within one step with p ~ d dx^2/dt^2, so a step limited by such a
-/// pressure would shrink itself without end (measured on Taylor-Green without gravity: dt
-/// 1e-6 s and exit 1 at t = 0.046 s); an impact's peak lasts a few steps.
+/// The pressure scale of the pressure CFL, p/rho0 = |g| H_f: the hydrostatic pressure of the
+/// fluid's whole height along gravity, H_f = max - min of x.g/|g| over the fluid (0 without
+/// gravity). Not the solve's own pressure: a density-type solve answers a density deviation d
+/// within one step with p ~ d dx^2/dt^2, so a step limited by that pressure shrinks itself
+/// (measured with max_i p_i: Taylor-Green, no gravity, went to dt 1e-6 s and exit 1 at
+/// t = 0.046 s), and it grows where the solve lets the pressure sag (a resting tank at
+/// dx = 0.005: 19 of 63 steps rejected with min(max_i p_i, rho0 |g| H_f), 11 with |g| H_f).
 template <int Dim, class Scalar, class Kernel>
 double IncompressibleSolver<Dim, Scalar, Kernel>::pressure_cfl_scale() const {
   const VecT g = gravity();
@@ -173,11 +174,10 @@ double IncompressibleSolver<Dim, Scalar, Kernel>::pressure_cfl_scale() const {
   if (!(gn > 0) || n == 0) return 0.0;
   const VecT e = g / static_cast<Scalar>(gn);
   const auto x = std::span<const VecT>(scene_.fluid.x());
-  const auto p = scene_.fluid[fields_.p];
-  const double lo = -parallel_max<double>(n, -std::numeric_limits<double>::infinity(), [&](Index i) { return -double(x[i].dot(e)); });
-  const double hi = parallel_max<double>(n, -std::numeric_limits<double>::infinity(), [&](Index i) { return double(x[i].dot(e)); });
-  const double p_max = parallel_max<double>(n, 0.0, [&](Index i) { return double(p[i]); });
-  return std::min(p_max / double(scene_.rho0), gn * (hi - lo));
+  const double inf = std::numeric_limits<double>::infinity();
+  const double lo = -parallel_max<double>(n, -inf, [&](Index i) { return -double(x[i].dot(e)); });
+  const double hi = parallel_max<double>(n, -inf, [&](Index i) { return double(x[i].dot(e)); });
+  return gn * (hi - lo);
 }
 
 template <int Dim, class Scalar, class Kernel>

@@ -12,8 +12,8 @@ namespace unisph {
 /// Advective CFL step dt = lambda dx / max|v| (dt_max when the fluid is at rest).
 inline double cfl_step(double cfl, double dx, double vmax, double dt_max) { return vmax > 0 ? cfl * dx / vmax : dt_max; }
 
-/// Pressure CFL dt = lambda_p dx / sqrt(p_max / rho0), `p_rho` = p_max / rho0 (SolverConfig::
-/// cfl_pressure); infinite where there is no positive pressure.
+/// Pressure CFL dt = lambda_p dx / sqrt(p_rho), p_rho the pressure scale over rho0 (|g| H_f:
+/// SolverConfig::cfl_pressure); infinite where it is 0.
 inline double pressure_step(double cfl_p, double dx, double p_rho) {
   return p_rho > 0 ? cfl_p * dx / std::sqrt(p_rho) : std::numeric_limits<double>::infinity();
 }
@@ -45,7 +45,7 @@ class TimeStepControl {
         nu_(cfg.viscosity == ViscosityModel::laplacian ? cfg.viscosity_value : 0.0), dx_(dx), h_(h),
         growth_(cfg.dt_growth), speed_factor_(cfg.reject_speed_factor), cfl_p_(cfg.cfl_pressure) {}
 
-  /// The step for a fluid whose largest speed is `vmax` and largest pressure p_rho rho0,
+  /// The step for a fluid whose largest speed is `vmax` and pressure scale p_rho rho0,
   /// before fit_to_end: the CFL and pressure CFL steps, at most the cap left by a rejection
   /// (which grows by dt_growth per accepted step).
   double choose(double vmax, double p_rho = 0) const {
