@@ -228,7 +228,7 @@ struct Solver {
 struct Time {
   double end = 0.0;      ///< required, > 0 [s]
   double cfl = solver_defaults().cfl;        ///< lambda in dt = lambda dx / max|v|, (0, 1]
-  double cfl_pressure = solver_defaults().cfl_pressure;  ///< dt <= it dx / sqrt(p_max/rho0), >= 0 (0: off)
+  double cfl_pressure = solver_defaults().cfl_pressure;  ///< dt <= it dx / sqrt(|g| H_fluid), >= 0 (0: off)
   double dt_min = solver_defaults().dt_min;  ///< > 0, <= dt_max
   double dt_max = solver_defaults().dt_max;  ///< > 0
   std::optional<double> dt_fixed;  ///< set: constant dt (> 0, <= end) and CFL/bounds unused
