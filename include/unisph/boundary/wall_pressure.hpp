@@ -24,18 +24,18 @@ void build_sample_rows(const PairTable<Dim, Scalar>& fb, Index nb, SampleRows<Sc
     for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) ++r.begin[static_cast<std::size_t>(fb.list.indices[k]) + 1];
   for (Index b = 0; b < nb; ++b) r.begin[b + 1] += r.begin[b];
   r.fluid.resize(static_cast<std::size_t>(r.begin[nb]));
-  r.pair.resize(r.fluid.size());
+  r.w.resize(r.fluid.size());
   std::vector<Index> cursor(r.begin.begin(), r.begin.end() - 1);
   for (Index i = 0; i < fb.rows(); ++i)
     for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
       const Index at = cursor[fb.list.indices[k]]++;
       r.fluid[at] = i;
-      r.pair[at] = k;
+      r.w[at] = fb.w[k];
     }
   r.inv_wsum.resize(static_cast<std::size_t>(nb));
   parallel_for(nb, [&](Index b) {
     Scalar s = 0;
-    for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) s += fb.w[r.pair[q]];
+    for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) s += r.w[q];
     r.inv_wsum[b] = s > Scalar(0) ? Scalar(1) / s : Scalar(0);
   });
 }
@@ -45,10 +45,9 @@ void build_sample_rows(const PairTable<Dim, Scalar>& fb, Index nb, SampleRows<Sc
 template <int Dim, class Scalar, class Value>
 void extrapolate_to_samples(const BoundaryView<Dim, Scalar>& wall, Value&& value, std::span<Scalar> out) {
   const auto& r = *wall.rows;
-  const auto& fb = *wall.pairs;
   parallel_for(static_cast<Index>(out.size()), [&](Index b) {
     Scalar s = 0;
-    for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) s += value(r.fluid[q]) * fb.w[r.pair[q]];
+    for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) s += value(r.fluid[q]) * r.w[q];
     out[b] = s * r.inv_wsum[b];
   });
 }
@@ -60,12 +59,11 @@ void wall_hydrostatic_samples(const BoundaryView<Dim, Scalar>& wall, const Domai
                               std::span<const Vec<Dim, Scalar>> x, std::span<const Vec<Dim, Scalar>> xb,
                               std::span<const Scalar> rho, const Vec<Dim, Scalar>& g, std::span<Scalar> out) {
   const auto& r = *wall.rows;
-  const auto& fb = *wall.pairs;
   parallel_for(static_cast<Index>(out.size()), [&](Index b) {
     Vec<Dim, Scalar> s = Vec<Dim, Scalar>::Zero();
     for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) {
       const Index f = r.fluid[q];
-      s += (rho[f] * fb.w[r.pair[q]]) * dom.delta(xb[b], x[f]);
+      s += (rho[f] * r.w[q]) * dom.delta(xb[b], x[f]);
     }
     out[b] = g.dot(s) * r.inv_wsum[b];
   });
@@ -77,11 +75,10 @@ template <int Dim, class Scalar>
 void extrapolate_wall_velocity(const BoundaryView<Dim, Scalar>& wall, std::span<const Vec<Dim, Scalar>> v) {
   using V = Vec<Dim, Scalar>;
   const auto& r = *wall.rows;
-  const auto& fb = *wall.pairs;
   const bool moving = !wall.v.empty();
   parallel_for(static_cast<Index>(wall.v_noslip.size()), [&](Index b) {
     V s = V::Zero();
-    for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) s += fb.w[r.pair[q]] * v[r.fluid[q]];
+    for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) s += r.w[q] * v[r.fluid[q]];
     const V vw = moving ? wall.v[b] : V(V::Zero());
     wall.v_noslip[b] = r.inv_wsum[b] > Scalar(0) ? V(Scalar(2) * vw - r.inv_wsum[b] * s) : vw;
   });

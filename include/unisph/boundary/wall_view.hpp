@@ -11,14 +11,15 @@
 namespace unisph {
 
 /// The fluid-wall pairs grouped by wall sample (the transpose of the pair table): the pairs of
-/// sample b are [begin[b], begin[b+1]) with their fluid particle and their index in the pair
-/// table; inv_wsum[b] = 1 / sum_f W_bf (0 without fluid neighbours).
+/// sample b are [begin[b], begin[b+1]) with their fluid particle and their kernel value;
+/// inv_wsum[b] = 1 / sum_f W_bf (0 without fluid neighbours).
 template <class Scalar>
 struct SampleRows {
-  std::vector<Index> begin, fluid, pair;
+  std::vector<Index> begin, fluid;
+  std::vector<Scalar> w;  ///< W_bf of each entry, in sample order (read without the pair table's indirection)
   std::vector<Scalar> inv_wsum;
   std::size_t bytes() const {
-    return (begin.capacity() + fluid.capacity() + pair.capacity()) * sizeof(Index) + inv_wsum.capacity() * sizeof(Scalar);
+    return (begin.capacity() + fluid.capacity()) * sizeof(Index) + (w.capacity() + inv_wsum.capacity()) * sizeof(Scalar);
   }
 };
 
