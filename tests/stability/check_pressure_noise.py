@@ -48,13 +48,13 @@ def main():
                 "%s %.0f" % (label, left[wall, label]) for label, _ in FORMS)))
             c.note("tol %g, %s wall, right-wall noise [Pa]: %s" % (tol, wall, ", ".join(
                 "%s %.0f" % (label, right[wall, label]) for label, _ in FORMS)))
-        for other in ("dfsph", "ric 0.05", "ric 0.2"):
-            c.that(left["mirror", "iisph"] > left["mirror", other], "tol %g, mirror wall, left wall: iisph noise %.0f Pa > %s %.0f Pa"
-                   % (tol, left["mirror", "iisph"], other, left["mirror", other]))
-        for other in ("ric 0.05", "ric 0.2"):
-            c.that(left["extrapolate", "iisph"] > left["extrapolate", other],
-                   "tol %g, extrapolated wall, left wall: iisph noise %.0f Pa > %s %.0f Pa"
-                   % (tol, left["extrapolate", "iisph"], other, left["extrapolate", other]))
+        def iisph_louder(noise, wall, side, others):
+            for other in others:
+                c.that(noise[wall, "iisph"] > noise[wall, other], "tol %g, %s wall, %s wall: iisph noise %.0f Pa > %s %.0f Pa"
+                       % (tol, wall, side, noise[wall, "iisph"], other, noise[wall, other]))
+
+        iisph_louder(left, "mirror", "left", ("dfsph", "ric 0.05", "ric 0.2"))
+        iisph_louder(left, "extrapolate", "left", ("ric 0.05", "ric 0.2"))
         c.note("tol %g, extrapolated wall, left wall, iisph vs dfsph: %.0f vs %.0f Pa (not asserted)"
                % (tol, left["extrapolate", "iisph"], left["extrapolate", "dfsph"]))
         c.note("tol %g, dfsph: left-wall noise, extrapolated wall %.0f Pa, mirror wall %.0f Pa (not asserted)"
@@ -64,10 +64,7 @@ def main():
                    "tol %g, %s: left-wall noise, extrapolated wall %.0f Pa < mirror wall %.0f Pa"
                    % (tol, label, left["extrapolate", label], left["mirror", label]))
         if tol == 1e-3:
-            for other in ("dfsph", "ric 0.05"):
-                c.that(right["mirror", "iisph"] > right["mirror", other],
-                       "tol %g, mirror wall, right wall: iisph noise %.0f Pa > %s %.0f Pa"
-                       % (tol, right["mirror", "iisph"], other, right["mirror", other]))
+            iisph_louder(right, "mirror", "right", ("dfsph", "ric 0.05"))
             c.note("tol %g, mirror wall, right wall, ric 0.2 vs iisph: %.0f vs %.0f Pa (not asserted)"
                    % (tol, right["mirror", "ric 0.2"], right["mirror", "iisph"]))
 

@@ -165,7 +165,6 @@ class IncompressibleSolver {
   PairTable<Dim, Scalar> ff_;
   PairBuilder<Dim, Scalar> ff_builder_;
   TimeStepControl time_step_;
-  double p_scale_ = 0;  ///< pressure_cfl_scale() of the start or of the last accepted step
   std::vector<Index> order_;
   bool valid_ = false;
   std::int64_t searches_ = 0;
@@ -228,7 +227,6 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
   last_.time.solve.assign(cfg_.solves.size(), 0.0);
   rebuild();
   start_hydrostatic();
-  p_scale_ = pressure_cfl_scale();
   state_error_ = {density_error(), max_density_error()};
 }
 

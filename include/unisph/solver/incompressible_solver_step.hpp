@@ -159,7 +159,7 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::sum_pressures() {
   });
 }
 
-/// The pressure scale of the pressure CFL, p/rho0 = |g| H_f: the hydrostatic pressure of the
+/// The pressure scale of the pressure CFL at the current positions and time, p/rho0 = |g| H_f: the hydrostatic pressure of the
 /// fluid's whole height along gravity, H_f = max - min of x.g/|g| over the fluid (0 without
 /// gravity). Not the solve's own pressure: a density-type solve answers a density deviation d
 /// within one step with p ~ d dx^2/dt^2, so a step limited by that pressure shrinks itself
@@ -174,10 +174,12 @@ double IncompressibleSolver<Dim, Scalar, Kernel>::pressure_cfl_scale() const {
   if (!(gn > 0) || n == 0) return 0.0;
   const VecT e = g / static_cast<Scalar>(gn);
   const auto x = std::span<const VecT>(scene_.fluid.x());
+  using Range = std::pair<double, double>;  // (min, max) of x.e
   const double inf = std::numeric_limits<double>::infinity();
-  const double lo = -parallel_max<double>(n, -inf, [&](Index i) { return -double(x[i].dot(e)); });
-  const double hi = parallel_max<double>(n, -inf, [&](Index i) { return double(x[i].dot(e)); });
-  return gn * (hi - lo);
+  const Range r = parallel_reduce(
+      n, Range{inf, -inf}, [&](Index i) { const double h = double(x[i].dot(e)); return Range{h, h}; },
+      [](Range a, Range b) { return Range{std::min(a.first, b.first), std::max(a.second, b.second)}; });
+  return gn * (r.second - r.first);
 }
 
 template <int Dim, class Scalar, class Kernel>
@@ -304,7 +306,7 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
   double best_dt = 0, best_ratio = std::numeric_limits<double>::infinity();
   bool keep_next = false;
   for (int tries = 0;; ++tries) {
-    const double dt_d = keep_next ? best_dt : fit_to_end(time_step_.choose(max_speed(), p_scale_), max_dt);
+    const double dt_d = keep_next ? best_dt : fit_to_end(time_step_.choose(max_speed(), pressure_cfl_scale()), max_dt);
     try_step(static_cast<Scalar>(dt_d));
     const char* why = rejecting ? rejection_reason(dt_d) : nullptr;
     bool improvable = why == solve_missed_reason || why == density_bound_reason;
@@ -325,7 +327,6 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
       hydrostatic_pending_ = false;
       time_step_.accept(dt_d);
       sum_pressures();
-      p_scale_ = pressure_cfl_scale();
       finish_step(dt_d, t_begin);
       alpha_control_.after_step(last_.density_error, cfg_.solves);  // solver.alpha = "auto" (alpha_control.hpp)
       return last_;
