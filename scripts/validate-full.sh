@@ -13,7 +13,7 @@
 #   -o  where the runs and their result.json go (default build/validation-full); results of
 #       earlier runs there stay in the table, so a subset can be rerun
 #   -m  comma-separated methods (default iisph,dfsph,iisph-ric)
-#   CASE: hydrostatic_2d hydrostatic_3d dam_break_2d taylor_green_2d taylor_green_stokes
+#   CASE: hydrostatic_2d hydrostatic_3d dam_break_2d dam_break_onset_2d taylor_green_2d taylor_green_stokes
 #         poiseuille_2d lid_driven_cavity_2d elliptic_drop_2d lobovsky_2d lobovsky_3d (default: all)
 #
 # A missed gate does not stop the script; its exit code is 1 when any gate was missed or a
@@ -50,6 +50,7 @@ all_cases=(
   "hydrostatic_2d|hydrostatic|hydrostatic_2d.toml|"
   "hydrostatic_3d|hydrostatic|hydrostatic_3d.toml|"
   "dam_break_2d|dam_break|dam_break_2d.toml|"
+  "dam_break_onset_2d|dam_break_onset|dam_break_onset_2d.toml|"
   "taylor_green_2d|taylor_green|taylor_green_2d.toml|"
   "taylor_green_stokes|taylor_green|taylor_green_2d.toml|--set block[0].taylor_green.amplitude=0.01"
   "poiseuille_2d|poiseuille|poiseuille_2d.toml|"

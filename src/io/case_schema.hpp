@@ -232,7 +232,7 @@ inline const std::array<Field<Solver>, 19> solver_fields{{
     {.key = "shifting_coefficient", .member = &Solver::shifting_coefficient, .help = "A in D = A h |v| dt",
      .range = positive},
     {.key = "initial_pressure", .member = choice<&Solver::initial_pressure>(initial_pressure_names),
-     .help = "start: zero, or hydrostatic for fluid resting on a wall"},
+     .help = "start: zero; hydrostatic (per column, fluid resting on a wall); poisson (the released fluid's pressure, 0 on every free surface)"},
     {.key = "local_tolerance_factor", .member = &Solver::local_tolerance_factor,
      .help = "density solves: also max_i e_i <= factor * tolerance; 0: average only", .range = non_negative},
 }};

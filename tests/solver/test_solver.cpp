@@ -528,3 +528,52 @@ TEST_CASE("float_and_3d_run") {
   CHECK(sum.mean_density_error <= 2 * c.tolerance);
   CHECK(sum.solves[0].not_converged == 0);
 }
+
+namespace {
+/// Pressure at t = 0+ of a column a wide, H high, released from rest against the wall x = 0
+/// (validation.md "Dam-break onset"; Pohle 1950, Stansby et al. 1998), X = x - a.
+double released_column_pressure(double x, double y, double a, double H, double rho) {
+  const double X = x - a;
+  double p = rho * g * (H - y);
+  for (int n = 0; n < 4000; ++n) {
+    const double k = (n + 0.5) * M_PI / H;
+    const double ch = std::exp(k * X) * (1 + std::exp(-2 * k * (X + a))) / (1 + std::exp(-2 * k * a));
+    p -= 2 * rho * g / (H * k * k) * std::cos(k * y) * ch;
+  }
+  return p;
+}
+}  // namespace
+
+// solver.initial_pressure = "poisson" (solver/poisson_start.hpp): the dam-break column starts
+// with the released column's pressure (0 on the dam face, 0.30 rho g H at the floor's centre),
+// not with the column's hydrostatic pressure (rho g H there); a level tank starts as with the
+// hydrostatic guess.
+TEST_CASE("poisson_start_matches_the_released_column") {
+  const double dx = 0.05, a = 1, H = 2, rho = 1000;
+  auto rms_error = [&](InitialPressure start) {
+    SolverConfig c = base_config(Method::dfsph);
+    c.initial_pressure = start;
+    Solver2 s(dam_break_scene(dx), c);
+    const auto x = s.fluid().x();
+    const auto p = s.pressure();
+    double e2 = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const double e = (p[i] - released_column_pressure(x[i][0], x[i][1], a, H, rho)) / (rho * g * H);
+      e2 += e * e;
+    }
+    return std::sqrt(e2 / double(x.size()));
+  };
+  const double poisson = rms_error(InitialPressure::poisson), hydro = rms_error(InitialPressure::hydrostatic);
+  CHECK_MSG(poisson < 0.02, "poisson start: RMS error " << poisson << " rho g H");
+  CHECK_MSG(hydro > 0.3, "hydrostatic start: RMS error " << hydro << " rho g H (expected ~0.48)");
+  // A level tank: the same start either way (q = 0 up to the solve's residual).
+  SolverConfig c = base_config(Method::dfsph);
+  c.initial_pressure = InitialPressure::poisson;
+  Solver2 sp(column_scene(1.0, 0.5, dx), c);
+  c.initial_pressure = InitialPressure::hydrostatic;
+  Solver2 sh(column_scene(1.0, 0.5, dx), c);
+  double worst = 0;
+  for (std::size_t i = 0; i < sp.pressure().size(); ++i)
+    worst = std::max(worst, std::abs(sp.pressure()[i] - sh.pressure()[i]) / (rho * g * 0.5));
+  CHECK_MSG(worst < 1e-3, "level tank: poisson and hydrostatic starts differ by " << worst << " rho g H");
+}

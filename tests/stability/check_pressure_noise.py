@@ -4,28 +4,44 @@ divergence-free stage of DFSPH and the blended constraint of IISPH-RIC at the sa
 extrapolated wall pressure (the default, method.md §2.1) is quieter than the mirror wall.
 
 Noise = standard deviation of a wall probe's pressure minus its 0.05 s centred moving average,
-sampled every step (sphrun.noise). Asserted on the 2D dam break (cases/stability_dam_break_2d.toml,
-dx = 0.05, to 1.2 s), at tolerances 1e-3 and 3e-3:
+sampled every step (sphrun.noise). The dam break is a chaotic flow: one run's noise moves by
++-20 % with any change of its trajectory (IISPH's left-wall noise read 5,264 / 8,658 / 5,707 Pa
+from the hydrostatic / Poisson / zero start), so each noise here is the mean over an ensemble of
+five runs at time.cfl = 0.38, 0.39, 0.40, 0.41, 0.42 (printed with its standard error). Asserted
+on the 2D dam break (cases/stability_dam_break_2d.toml, dx = 0.05, to 1.2 s), at tolerances 1e-3
+and 3e-3, on the ensemble means:
   - the literature's claim, on the mirror wall (Akinci et al. 2012's pressure mirroring, the
     boundary of the papers above): left-wall probe (under the collapsing column, wet all the
-    time) iisph > dfsph, iisph > ric 0.05, iisph > ric 0.2; right-wall probe (the impact,
-    t >= 0.6 s), tolerance 1e-3: iisph > dfsph and iisph > ric 0.05;
+    time) iisph > ric 0.05, iisph > ric 0.2, and iisph > dfsph at tol 3e-3; right-wall probe
+    (the impact, t >= 0.6 s), tolerance 1e-3: iisph > dfsph and iisph > ric 0.05;
   - the extrapolated wall: left-wall noise below the mirror wall's for iisph, ric 0.05 and
-    ric 0.2, and iisph > ric 0.05, iisph > ric 0.2 there too. Not asserted, because measured
-    otherwise: dfsph is not quieter on it at tol 3e-3 (5,776 against 5,237 Pa on the mirror wall;
-    at 1e-3 5,270 against 6,511), and iisph > dfsph does not hold on it at tol 3e-3 (4,500
-    against 5,776 Pa; at 1e-3 5,668 > 5,270). Both are printed.
+    ric 0.2, and iisph > ric 0.05, iisph > ric 0.2 there too.
+Printed, not asserted, because the ensemble does not separate them (2026-12-22): iisph against
+dfsph on the mirror wall's left probe at tol 1e-3 (8,087 against 7,795 Pa, standard errors
+~600 Pa), on the extrapolated wall (6,242 / 5,138 Pa at 1e-3, 6,560 / 5,909 at 3e-3), and
+dfsph's extrapolated against mirror wall (5,138 / 7,795 at 1e-3, 5,909 / 5,531 at 3e-3).
 The settling column's floor probe is printed, not asserted: there the ordering depends on the
 tolerance (docs/stability.md has the sweep), so the literature claim does not hold in general.
 usage: check_pressure_noise.py UNISPH WORK_DIR
 """
+import math
 import sys
 
 import sphrun
 
+CFLS = (0.38, 0.39, 0.40, 0.41, 0.42)  # the ensemble: five trajectories of one flow
+
 FORMS = [("iisph", ["solver.method=iisph"]), ("dfsph", ["solver.method=dfsph"]),
          ("ric 0.05", ["solver.method=iisph-ric", "solver.alpha=0.05"]),
          ("ric 0.2", ["solver.method=iisph-ric", "solver.alpha=0.2"])]
+
+
+def mean_and_error(values):
+    """Mean and standard error of the mean (nan if any value is nan)."""
+    n = len(values)
+    m = sum(values) / n
+    var = sum((v - m) ** 2 for v in values) / (n - 1) if n > 1 else float("nan")
+    return m, math.sqrt(var / n)
 
 
 def main():
@@ -36,24 +52,34 @@ def main():
 
     for tol in (1e-3, 3e-3):
         left, right = {}, {}
+        err_l, err_r = {}, {}
         for wall in ("mirror", "extrapolate"):
             for label, sets in FORMS:
-                r = sphrun.run_case(unisph, dam, work / ("dam_%s_%s_%g" % (wall, label.replace(" ", "_"), tol)),
-                                    sets + ["solver.tolerance=%g" % tol, "solver.boundary_pressure=" + wall])
-                c.that(r.ok and not r.reporting_problems(),
-                       "dam break %s, %s wall, tol %g completes and reports consistently" % (label, wall, tol))
-                left[wall, label] = r.pressure_noise("p_left_wall", 0.05)
-                right[wall, label] = r.pressure_noise("p_right_wall", 0.05, 0.6)
-            c.note("tol %g, %s wall, left-wall noise [Pa]: %s" % (tol, wall, ", ".join(
-                "%s %.0f" % (label, left[wall, label]) for label, _ in FORMS)))
-            c.note("tol %g, %s wall, right-wall noise [Pa]: %s" % (tol, wall, ", ".join(
-                "%s %.0f" % (label, right[wall, label]) for label, _ in FORMS)))
+                ls, rs, ok = [], [], True
+                for cfl in CFLS:
+                    r = sphrun.run_case(unisph, dam, work / ("dam_%s_%s_%g_%g" % (wall, label.replace(" ", "_"), tol, cfl)),
+                                        sets + ["solver.tolerance=%g" % tol, "solver.boundary_pressure=" + wall,
+                                                "time.cfl=%g" % cfl])
+                    ok = ok and r.ok and not r.reporting_problems()
+                    ls.append(r.pressure_noise("p_left_wall", 0.05))
+                    rs.append(r.pressure_noise("p_right_wall", 0.05, 0.6))
+                c.that(ok, "dam break %s, %s wall, tol %g: the %d runs complete and report consistently"
+                       % (label, wall, tol, len(CFLS)))
+                left[wall, label], err_l[wall, label] = mean_and_error(ls)
+                right[wall, label], err_r[wall, label] = mean_and_error(rs)
+            c.note("tol %g, %s wall, left-wall noise [Pa], ensemble mean +- standard error: %s" % (tol, wall, ", ".join(
+                "%s %.0f +- %.0f" % (label, left[wall, label], err_l[wall, label]) for label, _ in FORMS)))
+            c.note("tol %g, %s wall, right-wall noise [Pa], ensemble mean +- standard error: %s" % (tol, wall, ", ".join(
+                "%s %.0f +- %.0f" % (label, right[wall, label], err_r[wall, label]) for label, _ in FORMS)))
         def iisph_louder(noise, wall, side, others):
             for other in others:
                 c.that(noise[wall, "iisph"] > noise[wall, other], "tol %g, %s wall, %s wall: iisph noise %.0f Pa > %s %.0f Pa"
                        % (tol, wall, side, noise[wall, "iisph"], other, noise[wall, other]))
 
-        iisph_louder(left, "mirror", "left", ("dfsph", "ric 0.05", "ric 0.2"))
+        iisph_louder(left, "mirror", "left", ("dfsph", "ric 0.05", "ric 0.2") if tol == 3e-3 else ("ric 0.05", "ric 0.2"))
+        if tol == 1e-3:
+            c.note("tol %g, mirror wall, left wall, iisph vs dfsph: %.0f vs %.0f Pa (not separated by the ensemble; "
+                   "not asserted)" % (tol, left["mirror", "iisph"], left["mirror", "dfsph"]))
         iisph_louder(left, "extrapolate", "left", ("ric 0.05", "ric 0.2"))
         c.note("tol %g, extrapolated wall, left wall, iisph vs dfsph: %.0f vs %.0f Pa (not asserted)"
                % (tol, left["extrapolate", "iisph"], left["extrapolate", "dfsph"]))

@@ -71,15 +71,30 @@ TEST_CASE("time_step.fit_to_end_shares_the_time_left") {
   CHECK(fit_to_end(dt, 1.0) == dt);
   CHECK(fit_to_end(dt, 0.0) == dt);
   CHECK(fit_to_end(dt, -1.0) == dt);
-  // Within fit_steps CFL steps: the fewest equal steps not longer than dt, so that no step of
-  // the approach is more than 1/fit_steps shorter than dt (the old rule halved the last two:
-  // a resting tank's final pressure read 3.3x).
-  for (const double left : {0.3 * dt, dt, 1.0001 * dt, 1.5 * dt, 2.5 * dt, 7.3 * dt, 31.9 * dt, 32.0 * dt}) {
+  // Within fit_steps CFL steps: the fewest equal steps not longer than (1 + fit_slack) dt, so
+  // that no step of the approach is more than 1/fit_steps shorter than dt (the old rule halved
+  // the last two: a resting tank's final pressure read 3.3x).
+  for (const double left : {0.3 * dt, dt, 1.0001 * dt, 1.04 * dt, 1.06 * dt, 1.5 * dt, 2.5 * dt, 7.3 * dt, 31.9 * dt,
+                            32.0 * dt}) {
     const double s = fit_to_end(dt, left);
     const double n = left / s;
-    CHECK_MSG(s <= dt * (1 + 1e-6), "left " << left << ": step " << s << " longer than dt");
+    CHECK_MSG(s <= dt * (1 + fit_slack) * (1 + 1e-6), "left " << left << ": step " << s << " longer than the slack");
     CHECK_MSG(std::abs(n - std::round(n)) < 1e-9, "left " << left << ": " << n << " steps do not land on the end");
-    CHECK_MSG(std::round(n) == std::max(1.0, std::ceil(left / dt - 1e-6)), "left " << left << ": not the fewest steps");
+    CHECK_MSG(std::round(n) == std::max(1.0, std::ceil(left / (dt * (1 + fit_slack)) - 1e-6)),
+              "left " << left << ": not the fewest steps");
+  }
+  CHECK(fit_to_end(dt, 1.04 * dt) == 1.04 * dt);  // one step, not two of 0.52 dt
+  // An approach whose CFL step shrinks by 0.2 % per step (a flow speeding up, as the 2D dam
+  // break's last 36 steps in stability.end_step): no step ends up far below the CFL step of
+  // its time (without the slack the last two were 0.52 x).
+  {
+    double left = 30.0 * dt, cfl = dt, worst = 2;
+    for (int k = 0; left > 1e-12 && k < 1000; ++k, cfl *= 0.998) {
+      const double s = fit_to_end(cfl, left);
+      worst = std::min(worst, s / cfl);
+      left -= s;
+    }
+    CHECK_MSG(worst >= 1 - 1.0 / fit_steps - 1e-9, "a step of " << worst << " x the CFL step");
   }
   // A run's approach to its end at a constant CFL step: every step is within 1/fit_steps of dt
   // (the old rule: the last two were 0.5 dt when the time left was just over dt).
@@ -99,5 +114,5 @@ TEST_CASE("time_step.fit_to_end_shares_the_time_left") {
   CHECK(fit_to_end(dt, 3 * dt * (1 + 2e-8)) == 3 * dt * (1 + 2e-8) / 3);
   CHECK(fit_to_end(dt, dt * (1 + 2e-8)) == dt * (1 + 2e-8));
   // Beyond fit_steps CFL steps the step is not touched.
-  CHECK(fit_to_end(dt, 32.5 * dt) == dt);
+  CHECK(fit_to_end(dt, 34.0 * dt) == dt);  // > fit_steps x (1 + fit_slack)
 }

@@ -37,6 +37,8 @@ validation_case(hydrostatic_3d     hydrostatic   hydrostatic_3d_ci.toml        1
 # The dam-break gate is set at the full resolution (validation.md); dam_break_2d.toml runs in
 # seconds, so CI checks it there.
 validation_case(dam_break_2d       dam_break     dam_break_2d.toml             150)
+# Its first 0.02 s against the analytic small-time solution (start pressure, face acceleration).
+validation_case(dam_break_onset_2d dam_break_onset dam_break_onset_2d_ci.toml  60)
 validation_case(taylor_green_2d    taylor_green  taylor_green_2d_ci.toml        90)
 # The same vortex at Re = 1 (U = 0.01): the pressure is negligible, so this isolates the
 # viscosity operator and the periodic neighbour search; the specification gates are asserted.

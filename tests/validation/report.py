@@ -16,7 +16,7 @@ import re
 import subprocess
 from pathlib import Path
 
-ORDER = ["hydrostatic_2d", "hydrostatic_3d", "dam_break_2d", "taylor_green_2d", "taylor_green_stokes",
+ORDER = ["hydrostatic_2d", "hydrostatic_3d", "dam_break_2d", "dam_break_onset_2d", "taylor_green_2d", "taylor_green_stokes",
          "poiseuille_2d", "lid_driven_cavity_2d", "elliptic_drop_2d", "lobovsky_2d", "lobovsky_3d"]
 METHODS = ["iisph", "dfsph", "iisph-ric"]
 

@@ -78,10 +78,12 @@ enum class ShiftingModel { none, fickian, automatic, streamwise };
 inline constexpr std::array<std::string_view, 4> shifting_model_names{"none", "fickian", "auto", "streamwise"};
 inline const char* to_string(ShiftingModel m) { return detail::enum_name(shifting_model_names, m); }
 
-/// The pressure a run starts from (solver/initial_pressure.hpp): zero, or hydrostatic for fluid
-/// resting on a wall (p = rho0 |g| depth, the first density solve's initial guess).
-enum class InitialPressure { zero, hydrostatic };
-inline constexpr std::array<std::string_view, 2> initial_pressure_names{"zero", "hydrostatic"};
+/// The pressure a run starts from, the first density solve's initial guess: zero; hydrostatic
+/// for fluid resting on a wall (p = rho0 |g| depth per column, solver/initial_pressure.hpp); or
+/// poisson, the pressure of the fluid released from rest (the hydrostatic guess corrected to 0
+/// on every free surface, dam faces included: solver/poisson_start.hpp).
+enum class InitialPressure { zero, hydrostatic, poisson };
+inline constexpr std::array<std::string_view, 3> initial_pressure_names{"zero", "hydrostatic", "poisson"};
 inline const char* to_string(InitialPressure m) { return detail::enum_name(initial_pressure_names, m); }
 
 struct SolverConfig {
@@ -106,7 +108,8 @@ struct SolverConfig {
   /// bottom rows by ~N tolerance, docs/stability.md). 0: the average only.
   double local_tolerance_factor = 10.0;
   /// hydrostatic: resting columns start at p = rho0 |g| depth (not with a gravity ramp, which
-  /// starts at g = 0); measured in docs/stability.md.
+  /// starts at g = 0); measured in docs/stability.md. poisson: the released fluid's pressure
+  /// (opt-in; why it is not the default: method.md "Initial pressure").
   InitialPressure initial_pressure = InitialPressure::hydrostatic;
 
   // Time step.

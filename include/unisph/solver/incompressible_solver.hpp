@@ -22,6 +22,7 @@
 #include "unisph/solver/fields.hpp"
 #include "unisph/solver/jacobi.hpp"
 #include "unisph/solver/initial_pressure.hpp"
+#include "unisph/solver/poisson_start.hpp"
 #include "unisph/solver/run_statistics.hpp"
 #include "unisph/solver/scene.hpp"
 #include "unisph/solver/state.hpp"
@@ -309,7 +310,7 @@ IncompressibleSolver<Dim, Scalar, Kernel>::IncompressibleSolver(Scene<Dim, Scala
 /// density-type solve starts from the pressure of the fluid at rest, warm-started in full.
 template <int Dim, class Scalar, class Kernel>
 void IncompressibleSolver<Dim, Scalar, Kernel>::start_hydrostatic() {
-  if (cfg_.initial_pressure != InitialPressure::hydrostatic || cfg_.gravity_ramp_time > 0 || !walls_.present()) return;
+  if (cfg_.initial_pressure == InitialPressure::zero || cfg_.gravity_ramp_time > 0 || !walls_.present()) return;
   auto& f = scene_.fluid;
   for (std::size_t k = 0; k < cfg_.solves.size(); ++k) {
     if (is_divergence(cfg_.solves[k])) continue;
@@ -318,6 +319,17 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::start_hydrostatic() {
     const Index given = hydrostatic_pressure<Dim, Scalar>(std::span<const VecT>(f.x()), gravity(), scene_.rho0, scene_.dx,
                                                           [&](Index i) { return fb.list.end(i) > fb.list.begin(i); }, p);
     if (given > 0) hydrostatic_pending_ = true;
+    if (given > 0 && cfg_.initial_pressure == InitialPressure::poisson) {
+      const auto st = poisson_start_pressure<Dim, Scalar>(std::span<const VecT>(f.x()), scene_.domain, ff_, wall_view(),
+                                                          f[scene_.mass], f[fields_.rho], gravity(), scene_.rho0,
+                                                          scene_.dx, p);
+      if (log_) {
+        std::ostringstream os;
+        os << "poisson start: " << st.unknowns << " particles solved, " << st.surface << " on a free surface, "
+           << st.iterations << " CG iterations, relative residual " << st.residual;
+        log_(LogLevel::info, os.str());
+      }
+    }
     break;
   }
   sum_pressures();

@@ -33,11 +33,15 @@ inline double viscous_step(double h, double nu) { return 0.125 * h * h / nu; }
 /// warm start, the pressure of a fluid at rest is carried by its density error and scales
 /// nearly like 1/dt^2 as a whole: the tank above read +15 % at 0.925 dt with fit_steps = 8.) (1e-6: a time
 /// left that is a whole number of steps up to the rounding of t, accumulated over many steps,
-/// is taken in that many.)
+/// is taken in that many.) A share may be up to fit_slack longer than dt: the CFL step usually
+/// shrinks over the approach (the flow speeds up), and without the slack the last share, planned
+/// at the earlier CFL step, ends up a little longer than the CFL step and is split in two
+/// (measured: the 2D dam break's last two steps 0.52 x the CFL step, stability.end_step).
 inline constexpr int fit_steps = 32;
+inline constexpr double fit_slack = 0.05;
 inline double fit_to_end(double dt, double max_dt) {
   if (!(max_dt > 0) || !(dt > 0)) return dt;
-  const double n = std::max(1.0, std::ceil(max_dt / dt - 1e-6));
+  const double n = std::max(1.0, std::ceil(max_dt / (dt * (1 + fit_slack)) - 1e-6));
   return n <= fit_steps ? max_dt / n : dt;
 }
 
