@@ -28,10 +28,7 @@ FrameSeries::FrameSeries(const std::filesystem::path& dir, const io::Case& c, co
     o.case_text = case_text;
     hdf5_ = std::make_unique<io::Hdf5SeriesWriter>(dir / "frames.h5", o);
   }
-  if (resume) {
-    count_ = resume->size();
-    times_ = *resume;
-  }
+  if (resume) times_ = *resume;
 }
 
 FrameSeries::~FrameSeries() = default;
@@ -39,10 +36,8 @@ FrameSeries::~FrameSeries() = default;
 void FrameSeries::write(const io::FrameData& frame) {
   if (vtk_) vtk_->write(frame);
   if (hdf5_) hdf5_->write(frame);
-  ++count_;
   times_.push_back(frame.time);
 }
-
 
 std::vector<std::filesystem::path> FrameSeries::index_files() const {
   std::vector<std::filesystem::path> files;

@@ -38,14 +38,13 @@ class FrameSeries {
   void write(const io::FrameData& frame);
   /// The times of the frames written so far (for a checkpoint).
   const std::vector<double>& times() const { return times_; }
-  std::size_t count() const { return count_; }
+  std::size_t count() const { return times_.size(); }
   /// The files a user opens: frames.pvd and/or frames.xmf.
   std::vector<std::filesystem::path> index_files() const;
 
  private:
   std::unique_ptr<io::VtkSeriesWriter> vtk_;
   std::unique_ptr<io::Hdf5SeriesWriter> hdf5_;
-  std::size_t count_ = 0;
   std::vector<double> times_;
 };
 

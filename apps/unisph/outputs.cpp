@@ -151,15 +151,12 @@ CsvFile::CsvFile(const fs::path& file, const std::vector<std::string>& header, d
     std::error_code ec;
     fs::resize_file(file, at, ec);
     if (ec) throw IoError("cannot resume '" + file.string() + "': " + ec.message());
-    file_ = std::fopen(file.c_str(), "a");
-    if (file_ == nullptr) throw IoError("cannot write '" + file.string() + "': " + std::strerror(errno));
-    std::setvbuf(file_, nullptr, _IONBF, 0);
     rows_ = *resume_rows;
-    return;
   }
-  file_ = std::fopen(file.c_str(), "w");
+  file_ = std::fopen(file.c_str(), resume_rows ? "a" : "w");
   if (file_ == nullptr) throw IoError("cannot write '" + file.string() + "': " + std::strerror(errno));
   std::setvbuf(file_, nullptr, _IONBF, 0);  // one write(2) per flush(), of whole rows
+  if (resume_rows) return;
   pending_ = head;
   flush();
 }

@@ -24,6 +24,13 @@ namespace {
 // reader of a few points does not decompress a whole frame.
 constexpr std::size_t chunk_bytes = std::size_t{1} << 20;
 
+/// k zero-padded to `width` digits: the names of frame groups (6) and checkpoint fields (3).
+std::string numbered(std::size_t k, int width) {
+  char digits[32];
+  std::snprintf(digits, sizeof digits, "%0*zu", width, k);
+  return digits;
+}
+
 /// HDF5's description of the last failure: the outermost and innermost messages of the stack.
 std::string hdf5_error() {
   struct Messages {
@@ -299,15 +306,13 @@ void Hdf5SeriesWriter::Impl::resume(std::size_t n) {
   fid = Handle(H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose, what);
   frames = Handle(H5Gopen2(fid.get(), "frames", H5P_DEFAULT), H5Gclose, what);
   for (std::size_t k = 0; k < n; ++k) {
-    char digits[32];
-    std::snprintf(digits, sizeof digits, "%06zu", k);
-    if (H5Lexists(frames.get(), digits, H5P_DEFAULT) <= 0) throw IoError(what + ": frame " + digits + " is missing");
+    const std::string name = numbered(k, 6);
+    if (H5Lexists(frames.get(), name.c_str(), H5P_DEFAULT) <= 0) throw IoError(what + ": frame " + name + " is missing");
   }
   for (std::size_t k = n;; ++k) {  // the frames written after the checkpoint go
-    char digits[32];
-    std::snprintf(digits, sizeof digits, "%06zu", k);
-    if (H5Lexists(frames.get(), digits, H5P_DEFAULT) <= 0) break;
-    check(H5Ldelete(frames.get(), digits, H5P_DEFAULT), what);
+    const std::string name = numbered(k, 6);
+    if (H5Lexists(frames.get(), name.c_str(), H5P_DEFAULT) <= 0) break;
+    check(H5Ldelete(frames.get(), name.c_str(), H5P_DEFAULT), what);
   }
   H5Eclear2(H5E_DEFAULT);
   check(H5Fflush(fid.get(), H5F_SCOPE_LOCAL), what);
@@ -331,8 +336,7 @@ std::string Hdf5SeriesWriter::write(const FrameData& frame) {
       throw IoError("frame array name '" + a.name + "' is reserved in HDF5 output");
   Impl& w = *impl_;
   const std::size_t n = frame.n;
-  char digits[32];
-  std::snprintf(digits, sizeof digits, "%06zu", w.kept + w.entries.size());
+  const std::string digits = numbered(w.kept + w.entries.size(), 6);
   FrameEntry entry{digits, frame.time, n, frame.points.type,
                    n > static_cast<std::size_t>(INT32_MAX) ? ScalarType::int64 : ScalarType::int32,
                    {}};
@@ -386,13 +390,13 @@ std::string Hdf5SeriesWriter::write(const FrameData& frame) {
   } catch (...) {
     // Best effort: unlink the unfinished group so the file holds finished frames only.
     if (created) {
-      H5Ldelete(w.frames.get(), digits, H5P_DEFAULT);
+      H5Ldelete(w.frames.get(), digits.c_str(), H5P_DEFAULT);
       H5Fflush(w.fid.get(), H5F_SCOPE_LOCAL);
       H5Eclear2(H5E_DEFAULT);
     }
     throw;
   }
-  return "/frames/" + std::string(digits);
+  return "/frames/" + digits;
 }
 
 // ---- checkpoints -------------------------------------------------------------------------
@@ -505,12 +509,11 @@ void write_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
       Handle group(H5Gcreate2(root, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, what);
       for (std::size_t k = 0; k < c.state.fields.size(); ++k) {
         const StateField& f = c.state.fields[k];
-        char digits[32];
-        std::snprintf(digits, sizeof digits, "%03zu", k);
+        const std::string digits = numbered(k, 3);
         write_raw(group.get(), digits, H5T_NATIVE_UCHAR, f.bytes.data(), f.bytes.size(), what);
-        write_raw(group.get(), std::string(digits) + "_name", H5T_NATIVE_UCHAR, f.name.data(), f.name.size(), what);
+        write_raw(group.get(), digits + "_name", H5T_NATIVE_UCHAR, f.name.data(), f.name.size(), what);
         const std::int64_t meta[2] = {f.type, f.elements};
-        write_raw(group.get(), std::string(digits) + "_meta", H5T_NATIVE_INT64, meta, 2, what);
+        write_raw(group.get(), digits + "_meta", H5T_NATIVE_INT64, meta, 2, what);
       }
       group.reset();
       check(H5Fflush(root, H5F_SCOPE_LOCAL), what);
@@ -558,13 +561,12 @@ Checkpoint read_checkpoint(const std::filesystem::path& file) {
   }
   Handle group(H5Gopen2(root, "fields", H5P_DEFAULT), H5Gclose, where);
   for (std::int64_t k = 0; k < nfields && k < 100000; ++k) {
-    char digits[32];
-    std::snprintf(digits, sizeof digits, "%03lld", static_cast<long long>(k));
+    const std::string digits = numbered(static_cast<std::size_t>(k), 3);
     StateField f;
     const auto bytes = read_raw(group.get(), digits, H5T_NATIVE_UCHAR, 1, where);
     f.bytes.assign(bytes.begin(), bytes.end());
-    f.name = read_string(group.get(), std::string(digits) + "_name", where);
-    const auto meta = read_raw(group.get(), std::string(digits) + "_meta", H5T_NATIVE_INT64, sizeof(std::int64_t), where);
+    f.name = read_string(group.get(), digits + "_name", where);
+    const auto meta = read_raw(group.get(), digits + "_meta", H5T_NATIVE_INT64, sizeof(std::int64_t), where);
     if (meta.size() != 2 * sizeof(std::int64_t)) throw ConfigError(where + ": field " + f.name + " is damaged");
     std::int64_t m[2];
     std::memcpy(m, meta.data(), sizeof m);

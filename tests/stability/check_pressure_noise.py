@@ -27,6 +27,8 @@ usage: check_pressure_noise.py UNISPH WORK_DIR
 import math
 import sys
 
+import numpy as np
+
 import sphrun
 
 CFLS = (0.38, 0.39, 0.40, 0.41, 0.42)  # the ensemble: five trajectories of one flow
@@ -38,10 +40,8 @@ FORMS = [("iisph", ["solver.method=iisph"]), ("dfsph", ["solver.method=dfsph"]),
 
 def mean_and_error(values):
     """Mean and standard error of the mean (nan if any value is nan)."""
-    n = len(values)
-    m = sum(values) / n
-    var = sum((v - m) ** 2 for v in values) / (n - 1) if n > 1 else float("nan")
-    return m, math.sqrt(var / n)
+    v = np.asarray(values, dtype=float)
+    return float(v.mean()), float(v.std(ddof=1) / math.sqrt(len(v)))
 
 
 def main():

@@ -56,7 +56,8 @@ def main():
     x0, y0 = float(b["min"][0]), float(b["min"][1])
     a, H = float(b["max"][0]) - x0, float(b["max"][1]) - y0
     dx = chk.dx
-    chk.measure("column a x H [m]", a * 100 + H, fmt=".0f", note=f"a = {a} m, H = {H} m")
+    chk.measure("column width a [m]", a)
+    chk.measure("column height H [m]", H)
 
     frames = chk.frames()
     t0, path0 = frames[0]

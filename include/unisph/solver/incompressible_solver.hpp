@@ -320,8 +320,8 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::start_hydrostatic() {
                                                           [&](Index i) { return fb.list.end(i) > fb.list.begin(i); }, p);
     if (given > 0) hydrostatic_pending_ = true;
     if (given > 0 && cfg_.initial_pressure == InitialPressure::poisson) {
-      const auto st = poisson_start_pressure<Dim, Scalar>(std::span<const VecT>(f.x()), scene_.domain, ff_, wall_view(),
-                                                          f[scene_.mass], f[fields_.rho], gravity(), scene_.rho0,
+      const auto st = poisson_start_pressure<Dim, Scalar>(std::span<const VecT>(f.x()), scene_.domain, ff_, f[scene_.mass],
+                                                          f[fields_.rho], f[fields_.wall_grad], gravity(), scene_.rho0,
                                                           scene_.dx, p);
       if (log_) {
         std::ostringstream os;
