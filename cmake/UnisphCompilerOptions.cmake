@@ -100,11 +100,15 @@ function(unisph_target_defaults target)
     target_compile_features(${target} PUBLIC cxx_std_20)
   endif()
   set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF)
-  # sqrt without errno: the kernel batch loops (kernel/*.hpp evaluate) vectorise only then; unisph
-  # never reads errno from a math function. Private: it changes the meaning of every math call
-  # in a translation unit, so a consumer opts in (unisph::no_math_errno), it is not imposed.
+  # sqrt without errno, and floating-point selects if-converted (-fno-trapping-math): the kernel
+  # batch loops (kernel/*.hpp evaluate) vectorise only with both (GCC 12 otherwise reports
+  # "control flow in loop" and runs them scalar: the pair builder took 25 % longer, measured in
+  # docs/performance.md 0i). unisph never reads errno from a math function nor a floating-point
+  # exception flag, and neither flag changes a value (the same steps.csv bits with and without
+  # -fno-trapping-math). Private: -fno-math-errno changes the meaning of every math call in a
+  # translation unit, so a consumer opts in (unisph::no_math_errno), it is not imposed.
   unisph_target_warnings(${target})
-  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -fno-trapping-math>)
   if(UNISPH_SIMD_FLAGS)
     target_compile_options(${target} PRIVATE ${UNISPH_SIMD_FLAGS})
   endif()

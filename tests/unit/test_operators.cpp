@@ -19,6 +19,7 @@
 #include "unisph/solver/scene.hpp"
 #include "unisph/sph/density.hpp"
 #include "unisph/sph/pressure.hpp"
+#include "unisph/sph/viscosity.hpp"
 #include "unisph/util/parallel.hpp"
 
 using namespace unisph;
@@ -388,6 +389,7 @@ TEST_CASE("fluid-fluid pressure force sums to zero") {
   check_momentum<3, double, WendlandC2<3, double>>(1.5);
   check_momentum<2, float, CubicSpline<2, float>>(1.0);
   check_momentum<3, float, WendlandC2<3, float>>(1.5);
+  check_momentum<3, float, CubicSpline<3, float>>(1.0);  // 3D float: util/xyz_simd.hpp's rows on AVX2 builds
 }
 
 TEST_CASE("a_ii is negative and equals the probed diagonal of A") {
@@ -397,6 +399,7 @@ TEST_CASE("a_ii is negative and equals the probed diagonal of A") {
   check_diagonal<2, double, WendlandC2<2, double>>(1.5, 3);
   check_diagonal<3, double, WendlandC2<3, double>>(1.5, 3);
   check_diagonal<2, float, CubicSpline<2, float>>(1.0, 2);
+  check_diagonal<3, float, CubicSpline<3, float>>(1.0, 2);
 }
 
 TEST_CASE("density rate of translation and compression") {
@@ -406,8 +409,60 @@ TEST_CASE("density rate of translation and compression") {
   check_density_rate<2, double, WendlandC2<2, double>>(1.5);
   check_density_rate<3, double, WendlandC2<3, double>>(1.5);
   check_density_rate<2, float, CubicSpline<2, float>>(1.0);
+  check_density_rate<3, float, CubicSpline<3, float>>(1.0);
   check_density_rate_walls<2, double>();
   check_density_rate_walls<3, double>();
+}
+
+/// The Laplacian viscosity (Morris et al. 1997) of every row against a brute-force double sum
+/// over every pair, on a jittered block with a random velocity field, walls off: relative to
+/// the largest |a|, 1e-12 (double), 1e-4 (float). A uniform velocity gives exactly zero.
+template <int Dim, class Scalar, class Kernel>
+void check_viscosity(double h_over_dx) {
+  using V = Vec<Dim, Scalar>;
+  Block<Dim, Scalar, Kernel> b(Dim == 2 ? 14 : 7, h_over_dx, 0, false, 0.2, false, 4);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<V> v(static_cast<std::size_t>(b.n())), a(v.size(), V::Zero());
+  for (auto& vi : v)
+    for (int c = 0; c < Dim; ++c) vi[c] = Scalar(u(rng));
+  const Scalar nu = Scalar(0.01), h = b.scene.h;
+  add_laplacian_viscosity<Dim, Scalar>(b.ff, b.wall(), false, b.scene.domain, b.x(), {}, v, b.m(), b.rho, nu, h, a);
+  const double eta2 = 0.01 * double(h) * double(h);
+  double worst = 0, amax = 0;
+  for (Index i = 0; i < b.n(); ++i) {
+    Vec<Dim, double> ref = Vec<Dim, double>::Zero();
+    for (Index j = 0; j < b.n(); ++j) {
+      if (j == i) continue;
+      const V d = b.x()[i] - b.x()[j];
+      const Scalar r = d.norm();
+      if (!(r < b.kernel.support())) continue;
+      const Vec<Dim, double> dd = d.template cast<double>(), g = b.kernel.grad_w(d, r).template cast<double>();
+      const double ri = b.rho[i], rj = b.rho[j];
+      ref += double(b.m()[j]) * (ri + rj) / (ri * rj) * dd.dot(g) / (dd.squaredNorm() + eta2) *
+             (v[i] - v[j]).template cast<double>();
+    }
+    ref *= double(nu);
+    worst = std::max(worst, (a[i].template cast<double>() - ref).norm());
+    amax = std::max(amax, ref.norm());
+  }
+  const double tol = is_double<Scalar> ? 1e-12 : 1e-4;
+  CHECK(amax > 0);
+  CHECK_MSG(worst <= tol * amax, Kernel::name << " " << Dim << "D: viscosity differs from brute force by " << worst
+                                              << " (max |a| " << amax << ")");
+  std::vector<V> same(v.size(), v[0]), a0(v.size(), V::Zero());
+  add_laplacian_viscosity<Dim, Scalar>(b.ff, b.wall(), false, b.scene.domain, b.x(), {}, same, b.m(), b.rho, nu, h, a0);
+  bool zero = true;
+  for (const auto& ai : a0) zero = zero && ai == V::Zero();
+  CHECK_MSG(zero, "a uniform velocity has a viscous force");
+}
+
+TEST_CASE("Laplacian viscosity matches the brute-force sum") {
+  const ThreadScope one(1);
+  check_viscosity<2, double, CubicSpline<2, double>>(1.0);
+  check_viscosity<3, double, CubicSpline<3, double>>(1.0);
+  check_viscosity<3, float, CubicSpline<3, float>>(1.0);
+  check_viscosity<3, float, WendlandC2<3, float>>(1.5);
 }
 
 // The warm start's factor (solver/jacobi.hpp): 1 while the PPE diagonal at most doubled since

@@ -8,11 +8,13 @@
 /// current pressure iterate (extrapolate_to_samples, every Jacobi iteration) and the
 /// hydrostatic part (wall_hydrostatic_samples, once per step).
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "unisph/boundary/wall_view.hpp"
 #include "unisph/core/domain.hpp"
 #include "unisph/util/parallel.hpp"
+#include "unisph/util/xyz_simd.hpp"
 
 namespace unisph {
 
@@ -114,6 +116,15 @@ template <int Dim, class Scalar>
 inline Vec<Dim, Scalar> wall_pressure_gradient_row(Index i, const BoundaryView<Dim, Scalar>& wall,
                                                    std::span<const Scalar> p_b) {
   const auto& fb = *wall.pairs;
+#if UNISPH_XYZ_SIMD
+  if constexpr (Dim == 3 && std::is_same_v<Scalar, float>) {
+    const Index* idx = fb.list.indices.data();
+    return xyz::to_vec(xyz::row_sum(scalar_data(fb.grad_w), fb.list.begin(i), fb.list.end(i), [&](Index k) {
+      const Index b = idx[k];
+      return _mm_set1_ps(wall.psi[b] * p_b[b]);
+    }));
+  }
+#endif
   Vec<Dim, Scalar> s = Vec<Dim, Scalar>::Zero();
   for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
     const Index b = fb.list.indices[k];

@@ -68,7 +68,7 @@ class CubicSpline {
       const Scalar dwdq = inner ? q * (Scalar(-3) + Scalar(2.25) * q) : Scalar(-0.75) * t * t;
       const Scalar safe_r = r > Scalar(0) ? r : Scalar(1);
       const Scalar dwr = sigma_ * dwdq * inv_h_ / safe_r;
-      dwr_out[k] = (r > Scalar(0) && inside) ? dwr : Scalar(0);
+      dwr_out[k] = ((r > Scalar(0)) & inside) ? dwr : Scalar(0);  // & not &&: no branch
     }
   }
 

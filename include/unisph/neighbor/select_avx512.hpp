@@ -140,8 +140,9 @@ __attribute__((target("avx2"), optimize("fp-contract=off"))) inline Index select
     s = _mm256_add_ps(s, _mm256_mul_ps(dz, dz));
     const __m256i in_v = _mm256_andnot_si256(_mm256_cmpeq_epi32(j, self_v),
                                              _mm256_and_si256(valid, _mm256_castps_si256(_mm256_cmp_ps(s, L, _CMP_LT_OQ))));
+    // No branch on an empty vector: about half of them are, in no order a predictor learns,
+    // and the stores of an empty one cost less than its mispredictions (docs/performance.md 0i).
     const unsigned in = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(in_v)));
-    if (in == 0) continue;
     const __m256i perm = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(left_pack_table.perm[in])));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(j_out + nk), _mm256_permutevar8x32_epi32(j, perm));
     _mm256_storeu_ps(r2_out + nk, _mm256_permutevar8x32_ps(s, perm));

@@ -102,12 +102,10 @@ inline void jacobi_update_p_rho2(const JacobiSystem<Dim, Scalar>& sys, std::span
 /// a^p(p) and m_i a_i^p of every row (sph/pressure.hpp); with the extrapolated wall pressure,
 /// first p_b of the iterate at every sample, then its wall force -1/rho_i^2 sum_b Psi_b p_b gradW_ib.
 template <int Dim, class Scalar>
-void jacobi_pressure_pass(const JacobiSystem<Dim, Scalar>& sys) {
+void jacobi_pressure_pass(const JacobiSystem<Dim, Scalar>& sys, std::span<const Scalar> p) {
   const auto q = std::span<const Scalar>(sys.q);
   const bool extrapolated = sys.walls.extrapolated_pressure();
-  if (extrapolated)
-    extrapolate_to_samples<Dim, Scalar>(sys.walls, [&](Index f) { return sys.p_rho2[f] * sys.rho[f] * sys.rho[f]; },
-                                        sys.walls.p);
+  if (extrapolated) extrapolate_to_samples<Dim, Scalar>(sys.walls, [&](Index f) { return p[f]; }, sys.walls.p);
   const auto p_b = std::span<const Scalar>(sys.walls.p);
   parallel_for(sys.ff->rows(), [&](Index i) {
     Vec<Dim, Scalar> a =
@@ -192,7 +190,7 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
       st.interrupted = true;
       break;
     }
-    detail::jacobi_pressure_pass<Dim, Scalar>(sys);
+    detail::jacobi_pressure_pass<Dim, Scalar>(sys, pc);
     // Residual s - A p^k and the error of p^k.
     const detail::ResidualNorms err = detail::jacobi_residual<Dim, Scalar>(sys, ctl, pc);
     st.iterations = it + 1;
@@ -222,7 +220,7 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
   }
   st.converged = done;
   st.omega = double(omega);
-  if (!done) detail::jacobi_pressure_pass<Dim, Scalar>(sys);  // p was updated after the last evaluated error
+  if (!done) detail::jacobi_pressure_pass<Dim, Scalar>(sys, pc);  // p was updated after the last evaluated error
   return st;
 }
 

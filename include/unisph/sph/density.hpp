@@ -1,8 +1,10 @@
 #pragma once
 #include <span>
+#include <type_traits>
 
 #include "unisph/boundary/wall_terms.hpp"
 #include "unisph/util/parallel.hpp"
+#include "unisph/util/xyz_simd.hpp"
 
 namespace unisph {
 
@@ -34,12 +36,24 @@ inline Scalar density_rate_row(Index i, const PairTable<Dim, Scalar>& ff, const 
   const Scalar* g = scalar_data(ff.grad_w);
   const Scalar* us = scalar_data(u);
   Scalar sum = 0;
-  UNISPH_SIMD_SUM(sum)
-  for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
-    const Index j = idx[k];
-    Scalar d = 0;
-    for (int a = 0; a < Dim; ++a) d += (ui[a] - us[Dim * j + a]) * g[Dim * k + a];
-    sum += m[j] * d;
+#if UNISPH_XYZ_SIMD
+  if constexpr (Dim == 3 && std::is_same_v<Scalar, float>) {
+    const __m128 uiv = xyz::load3(us + 3 * i);
+    const Index n = static_cast<Index>(u.size());
+    sum = xyz::sum3(xyz::row_sum(g, ff.list.begin(i), ff.list.end(i), [&](Index k) {
+      const Index j = idx[k];
+      return _mm_mul_ps(_mm_broadcast_ss(m.data() + j), _mm_sub_ps(uiv, xyz::values(us, j, n)));
+    }));
+  } else
+#endif
+  {
+    UNISPH_SIMD_SUM(sum)
+    for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
+      const Index j = idx[k];
+      Scalar d = 0;
+      for (int a = 0; a < Dim; ++a) d += (ui[a] - us[Dim * j + a]) * g[Dim * k + a];
+      sum += m[j] * d;
+    }
   }
   return wall.present() ? add_wall_density_rate_row<Dim, Scalar>(i, wall, ui, sum) : sum;
 }

@@ -13,17 +13,23 @@
 ///   (Ap)_i = dt^2 [ sum_j m_j (a_i - a_j).gradW_ij + sum_b Psi_b a_i.gradW_ib ]
 /// rearranged (gradW_ji = -gradW_ij).
 #include <span>
+#include <type_traits>
 
 #include "unisph/boundary/wall_terms.hpp"
 #include "unisph/util/parallel.hpp"
+#include "unisph/util/xyz_simd.hpp"
 
 namespace unisph {
 
 namespace detail {
 /// sum_k c[j_k] g_k over the pairs [kb, ke) of a row (g: the pair gradients, Dim scalars each),
-/// vectorised across the pairs (UNISPH_SIMD_SUM).
+/// vectorised across the pairs (UNISPH_SIMD_SUM; 3D float: one pair per vector, util/xyz_simd.hpp).
 template <int Dim, class Scalar>
 inline Vec<Dim, Scalar> gather_grad_sum(const Index* idx, const Scalar* g, const Scalar* c, Index kb, Index ke) {
+#if UNISPH_XYZ_SIMD
+  if constexpr (Dim == 3 && std::is_same_v<Scalar, float>)
+    return xyz::to_vec(xyz::row_sum(g, kb, ke, [&](Index k) { return _mm_broadcast_ss(c + idx[k]); }));
+#endif
   Scalar s0 = 0, s1 = 0, s2 = 0;
   UNISPH_SIMD_SUM(s0, s1, s2)
   for (Index k = kb; k < ke; ++k) {
@@ -39,9 +45,14 @@ inline Vec<Dim, Scalar> gather_grad_sum(const Index* idx, const Scalar* g, const
   return r;
 }
 
-/// sum_k u[j_k].g_k over the pairs [kb, ke) of a row (u: Dim scalars per particle).
+/// sum_k u[j_k].g_k over the pairs [kb, ke) of a row (u: Dim scalars per particle, nu particles).
 template <int Dim, class Scalar>
-inline Scalar gather_dot_sum(const Index* idx, const Scalar* g, const Scalar* u, Index kb, Index ke) {
+inline Scalar gather_dot_sum(const Index* idx, const Scalar* g, const Scalar* u, [[maybe_unused]] Index nu, Index kb,
+                             Index ke) {
+#if UNISPH_XYZ_SIMD
+  if constexpr (Dim == 3 && std::is_same_v<Scalar, float>)
+    return xyz::sum3(xyz::row_sum(g, kb, ke, [&](Index k) { return xyz::values(u, idx[k], nu); }));
+#endif
   Scalar s = 0;
   UNISPH_SIMD_SUM(s)
   for (Index k = kb; k < ke; ++k) {
@@ -72,7 +83,8 @@ inline Scalar ppe_product_row(Index i, const PairTable<Dim, Scalar>& ff, const V
                               const Vec<Dim, Scalar>& g_i, const Vec<Dim, Scalar>& a_i,
                               std::span<const Vec<Dim, Scalar>> m_a, Scalar dt2) {
   const Scalar sum = a_i.dot(G_i + g_i) - detail::gather_dot_sum<Dim, Scalar>(ff.list.indices.data(), scalar_data(ff.grad_w),
-                                                                              scalar_data(m_a), ff.list.begin(i), ff.list.end(i));
+                                                                              scalar_data(m_a), static_cast<Index>(m_a.size()),
+                                                                              ff.list.begin(i), ff.list.end(i));
   return dt2 * sum;
 }
 
@@ -91,20 +103,38 @@ inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const 
   // Vectorised across the row's pairs (UNISPH_SIMD_SUM).
   const Index* idx = ff.list.indices.data();
   const Scalar* g = scalar_data(ff.grad_w);
-  Scalar s0 = 0, s1 = 0, s2 = 0, sum_sq = 0;
-  UNISPH_SIMD_SUM(s0, s1, s2, sum_sq)
-  for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
-    const Scalar mj = m[idx[k]];
-    const Scalar g0 = g[Dim * k], g1 = g[Dim * k + 1], g2 = Dim == 3 ? g[Dim * k + Dim - 1] : Scalar(0);
-    s0 += mj * g0;
-    s1 += mj * g1;
-    s2 += mj * g2;
-    sum_sq += mj * (g0 * g0 + g1 * g1 + g2 * g2);
-  }
   Vec<Dim, Scalar> sum_f;
-  sum_f[0] = s0;
-  sum_f[1] = s1;
-  if constexpr (Dim == 3) sum_f[Dim - 1] = s2;
+  Scalar sum_sq = 0;
+#if UNISPH_XYZ_SIMD
+  if constexpr (Dim == 3 && std::is_same_v<Scalar, float>) {
+    // sum_j m_j g and sum_j m_j g*g lane by lane, in one sweep (g loaded once per pair).
+    __m128 sg = _mm_setzero_ps(), sq = sg;
+    const Index kb = ff.list.begin(i), ke = ff.list.end(i);
+    for (Index k = kb; k < ke; ++k) {
+      const __m128 gk = k + 1 < ke ? xyz::load4(g + 3 * k) : xyz::load3(g + 3 * k);
+      const __m128 mj = _mm_broadcast_ss(m.data() + idx[k]);
+      sg = _mm_fmadd_ps(mj, gk, sg);
+      sq = _mm_fmadd_ps(mj, _mm_mul_ps(gk, gk), sq);
+    }
+    sum_f = xyz::to_vec(sg);
+    sum_sq = xyz::sum3(sq);
+  } else
+#endif
+  {
+    Scalar s0 = 0, s1 = 0, s2 = 0;
+    UNISPH_SIMD_SUM(s0, s1, s2, sum_sq)
+    for (Index k = ff.list.begin(i); k < ff.list.end(i); ++k) {
+      const Scalar mj = m[idx[k]];
+      const Scalar g0 = g[Dim * k], g1 = g[Dim * k + 1], g2 = Dim == 3 ? g[Dim * k + Dim - 1] : Scalar(0);
+      s0 += mj * g0;
+      s1 += mj * g1;
+      s2 += mj * g2;
+      sum_sq += mj * (g0 * g0 + g1 * g1 + g2 * g2);
+    }
+    sum_f[0] = s0;
+    sum_f[1] = s1;
+    if constexpr (Dim == 3) sum_f[Dim - 1] = s2;
+  }
   if (grad_sum_out) *grad_sum_out = sum_f;
   const Vec<Dim, Scalar> d_ii = (-dt2 * inv_rho2) * (sum_f + gamma * sum_b + wall_self);
   return d_ii.dot(sum_f + sum_b) - dt2 * m[i] * inv_rho2 * sum_sq;
