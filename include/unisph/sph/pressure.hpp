@@ -111,7 +111,7 @@ inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const 
     __m128 sg = _mm_setzero_ps(), sq = sg;
     const Index kb = ff.list.begin(i), ke = ff.list.end(i);
     for (Index k = kb; k < ke; ++k) {
-      const __m128 gk = k + 1 < ke ? xyz::load4(g + 3 * k) : xyz::load3(g + 3 * k);
+      const __m128 gk = xyz::grad(g, k, ke);
       const __m128 mj = _mm_broadcast_ss(m.data() + idx[k]);
       sg = _mm_fmadd_ps(mj, gk, sg);
       sq = _mm_fmadd_ps(mj, _mm_mul_ps(gk, gk), sq);

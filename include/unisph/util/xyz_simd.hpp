@@ -7,7 +7,7 @@
 ///
 /// A 16-byte load of three floats reads one float past them. That fourth lane is never summed,
 /// and where the float past them may lie past its array (a row's last pair, the last
-/// particle's values) xyz_load3 reads exactly three. UNISPH_XYZ_SIMD is 0 elsewhere, and the
+/// particle's values) load3 reads exactly three. UNISPH_XYZ_SIMD is 0 elsewhere, and the
 /// callers keep their portable loops.
 #include "unisph/core/types.hpp"
 
@@ -43,6 +43,8 @@ inline float sum3(__m128 s) {
 /// The values of particle j of a 3-float-per-particle array of n particles (the last one read
 /// exactly).
 inline __m128 values(const float* u, Index j, Index n) { return j + 1 < n ? load4(u + 3 * j) : load3(u + 3 * j); }
+/// The gradient of pair k of a row ending at ke (the row's last pair read exactly).
+inline __m128 grad(const float* g, Index k, Index ke) { return k + 1 < ke ? load4(g + 3 * k) : load3(g + 3 * k); }
 
 /// sum_k coef(k) * g_k over the pairs [kb, ke) of a row, lane by lane (g: three floats per
 /// pair; coef(k) a vector: a broadcast factor, or a neighbour's values). Four accumulators.
