@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
     drho[i] = Scalar(0.01) * rho0 / Scalar(0.002);  // 1 % compression over one 2 ms step
   });
   std::vector<Scalar> source(un), a_ii(un), p_rho2(un), residual(un), q(un), p(un, 0);
-  std::vector<V> a_p(un), m_a(un);
+  std::vector<V> a_p(un), m_a(un + 1, V::Zero());  // one entry more, as the solver has (ppe_product_row)
   JacobiSystem<3, Scalar> sys;
   sys.ff = &ff;
   sys.wall_grad = wall_grad;

@@ -228,3 +228,39 @@ TEST_CASE("wall pressure: samples above the free surface do not pull the fluid")
   const double bounded = lowest(t.p);
   CHECK_MSG(bounded >= -1e-9, "lowest bounded sample pressure " << bounded);
 }
+
+TEST_CASE("wall pressure: the extrapolation writes the wet samples and leaves the dry ones") {
+  // extrapolate_to_samples runs over SampleRows::wet (the samples with a fluid neighbour) and
+  // leaves every other entry of its output as it was: the Jacobi pressure pass calls it in
+  // every iteration, and its wall rows read wet samples only. The tank's walls reach y = 1,
+  // the water 0.6: the samples above the water's support are dry.
+  Tank t(0.1);
+  const BoundaryView<2, double> w = t.walls.view(t.scene.boundary);
+  const auto nb = static_cast<std::size_t>(t.scene.boundary.size());
+  std::vector<double> num(nb, 0.0), den(nb, 0.0);
+  const auto& fb = *w.pairs;
+  for (Index i = 0; i < fb.rows(); ++i)
+    for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
+      const auto b = static_cast<std::size_t>(fb.list.indices[k]);
+      num[b] += t.p[i] * fb.w[k];
+      den[b] += fb.w[k];
+    }
+  constexpr double untouched = -7.0;
+  std::vector<double> out(nb, untouched);
+  extrapolate_to_samples<2, double>(w, [&](Index f) { return t.p[f]; }, out);
+  std::size_t wet = 0, dry = 0, listed = 0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    const bool in_list = std::binary_search(w.rows->wet.begin(), w.rows->wet.end(), static_cast<Index>(b));
+    listed += in_list ? 1 : 0;
+    if (den[b] > 0) {
+      ++wet;
+      CHECK_MSG(in_list, "sample " << b << " has fluid neighbours but is not listed wet");
+      CHECK_MSG(std::abs(out[b] - num[b] / den[b]) <= 1e-9 * kRho0 * kG, "sample " << b << ": " << out[b]);
+    } else {
+      ++dry;
+      CHECK_MSG(!in_list, "sample " << b << " has no fluid neighbour but is listed wet");
+      CHECK_MSG(out[b] == untouched, "dry sample " << b << " written: " << out[b]);
+    }
+  }
+  CHECK(listed == wet && wet > 10 && dry > 10);
+}

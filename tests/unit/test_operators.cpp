@@ -465,6 +465,48 @@ TEST_CASE("Laplacian viscosity matches the brute-force sum") {
   check_viscosity<3, float, WendlandC2<3, float>>(1.5);
 }
 
+/// The PPE product with m_a one entry longer than the particles (as the solver passes it: the
+/// 3D float rows then read m_j a_j without testing for the last particle) gives the same bits
+/// as with m_a of the particles only, and matches the brute-force sum
+/// dt^2 [a_i.(G_i + g_i) - sum_j m_j a_j.gradW_ij]. Jittered block in a tank, random a.
+template <int Dim, class Scalar, class Kernel>
+void check_padded_product(double h_over_dx) {
+  using V = Vec<Dim, Scalar>;
+  Block<Dim, Scalar, Kernel> b(Dim == 2 ? 9 : 6, h_over_dx, 2, false, 0.15, false, 5);
+  const auto n = static_cast<std::size_t>(b.n());
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<V> a(n), G(n), m_a(n), m_a_padded(n + 1, V::Zero());
+  for (auto& ai : a)
+    for (int d = 0; d < Dim; ++d) ai[d] = Scalar(u(rng));
+  compute_fluid_gradient<Dim, Scalar>(b.ff, b.m(), G);
+  const Scalar dt = Scalar(1e-3);
+  std::vector<Scalar> ap(n), ap_padded(n);
+  compute_ppe_product<Dim, Scalar>(b.ff, G, b.wall_grad, b.m(), a, dt, m_a, ap);
+  compute_ppe_product<Dim, Scalar>(b.ff, G, b.wall_grad, b.m(), a, dt, m_a_padded, ap_padded);
+  double worst = 0, scale = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    CHECK_MSG(ap[i] == ap_padded[i], "row " << i << ": " << ap[i] << " against " << ap_padded[i] << " padded");
+    double ref = a[i].template cast<double>().dot((G[i] + b.wall_grad[i]).template cast<double>());
+    for (Index k = b.ff.list.begin(Index(i)); k < b.ff.list.end(Index(i)); ++k) {
+      const auto j = static_cast<std::size_t>(b.ff.list.indices[k]);
+      ref -= double(b.m()[j]) * a[j].template cast<double>().dot(b.ff.grad_w[k].template cast<double>());
+    }
+    ref *= double(dt) * double(dt);
+    worst = std::max(worst, std::abs(ref - double(ap[i])));
+    scale = std::max(scale, std::abs(ref));
+  }
+  CHECK(scale > 0);
+  CHECK_MSG(worst <= (is_double<Scalar> ? 1e-12 : 1e-4) * scale, "product differs from brute force by " << worst);
+}
+
+TEST_CASE("the PPE product reads a padded m_a to the same bits") {
+  check_padded_product<2, double, CubicSpline<2, double>>(1.0);
+  check_padded_product<3, double, CubicSpline<3, double>>(1.0);
+  check_padded_product<3, float, CubicSpline<3, float>>(1.0);
+  check_padded_product<3, float, WendlandC2<3, float>>(1.5);
+}
+
 // The warm start's factor (solver/jacobi.hpp): 1 while the PPE diagonal at most doubled since
 // the previous solve, 2 d'/d beyond, so |d| x factor never exceeds 2 |d'|; 0 without a
 // previous diagonal or a current one.

@@ -40,16 +40,23 @@ void build_sample_rows(const PairTable<Dim, Scalar>& fb, Index nb, SampleRows<Sc
     for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) s += r.w[q];
     r.inv_wsum[b] = s > Scalar(0) ? Scalar(1) / s : Scalar(0);
   });
+  r.wet.clear();
+  for (Index b = 0; b < nb; ++b)
+    if (r.begin[b + 1] > r.begin[b]) r.wet.push_back(b);
 }
 
-/// out_b = sum_f value(f) W_bf / sum_f W_bf (Shepard interpolation at the sample; 0 without
-/// fluid neighbours).
+/// out_b = sum_f value(f) W_bf / sum_f W_bf (Shepard interpolation at the sample) for the
+/// samples with fluid neighbours (SampleRows::wet); the others' entries of `out` are left as they
+/// are (a caller that reads them zeroes `out` first). Every wall row of a fluid particle reads
+/// wet samples only, and in a tank most samples are dry (3D dam break, 59k particles: 149,504
+/// samples, a Jacobi pressure pass extrapolates to them all in every iteration).
 template <int Dim, class Scalar, class Value>
 void extrapolate_to_samples(const BoundaryView<Dim, Scalar>& wall, Value&& value, std::span<Scalar> out) {
   const auto& r = *wall.rows;
-  parallel_for(static_cast<Index>(out.size()), [&](Index b) {
+  parallel_for(static_cast<Index>(r.wet.size()), [&](Index q) {
+    const Index b = r.wet[static_cast<std::size_t>(q)];
     Scalar s = 0;
-    for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) s += value(r.fluid[q]) * r.w[q];
+    for (Index e = r.begin[b]; e < r.begin[b + 1]; ++e) s += value(r.fluid[e]) * r.w[e];
     out[b] = s * r.inv_wsum[b];
   });
 }
@@ -61,6 +68,7 @@ void extrapolate_to_samples(const BoundaryView<Dim, Scalar>& wall, Value&& value
 /// passes the last step's: a film sliding down a wall or a jet in free flight, G = 0, then gets
 /// no buoyant push from the samples below it). The mean, not each neighbour's own G_f: a
 /// per-particle pressure gradient carries the solve's pressure noise into the wall pressure.
+/// Wet samples only, as extrapolate_to_samples.
 template <int Dim, class Scalar>
 void wall_hydrostatic_samples(const BoundaryView<Dim, Scalar>& wall, const Domain<Dim, Scalar>& dom,
                               std::span<const Vec<Dim, Scalar>> x, std::span<const Vec<Dim, Scalar>> xb,
@@ -68,7 +76,8 @@ void wall_hydrostatic_samples(const BoundaryView<Dim, Scalar>& wall, const Domai
                               std::span<const Vec<Dim, Scalar>> grad = {}) {
   const auto& r = *wall.rows;
   const bool own = !grad.empty();
-  parallel_for(static_cast<Index>(out.size()), [&](Index b) {
+  parallel_for(static_cast<Index>(r.wet.size()), [&](Index w) {
+    const Index b = r.wet[static_cast<std::size_t>(w)];
     Vec<Dim, Scalar> s = Vec<Dim, Scalar>::Zero(), gs = Vec<Dim, Scalar>::Zero();
     for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) {
       const Index f = r.fluid[q];
@@ -119,7 +128,8 @@ inline Vec<Dim, Scalar> wall_pressure_gradient_row(Index i, const BoundaryView<D
 #if UNISPH_XYZ_SIMD
   if constexpr (Dim == 3 && std::is_same_v<Scalar, float>) {
     const Index* idx = fb.list.indices.data();
-    return xyz::to_vec(xyz::row_sum(scalar_data(fb.grad_w), fb.list.begin(i), fb.list.end(i), [&](Index k) {
+    return xyz::to_vec(xyz::row_sum(scalar_data(fb.grad_w), fb.list.begin(i), fb.list.end(i),
+                                    static_cast<Index>(fb.grad_w.size()), [&](Index k) {
       const Index b = idx[k];
       return _mm_set1_ps(wall.psi[b] * p_b[b]);
     }));

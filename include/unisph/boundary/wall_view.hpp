@@ -18,8 +18,10 @@ struct SampleRows {
   std::vector<Index> begin, fluid;
   std::vector<Scalar> w;  ///< W_bf of each entry, in sample order (read without the pair table's indirection)
   std::vector<Scalar> inv_wsum;
+  std::vector<Index> wet;  ///< the samples with at least one fluid neighbour, ascending
   std::size_t bytes() const {
-    return (begin.capacity() + fluid.capacity()) * sizeof(Index) + (w.capacity() + inv_wsum.capacity()) * sizeof(Scalar);
+    return (begin.capacity() + fluid.capacity() + wet.capacity()) * sizeof(Index) +
+           (w.capacity() + inv_wsum.capacity()) * sizeof(Scalar);
   }
 };
 

@@ -44,7 +44,6 @@ inline std::vector<FieldSpec> solver_field_specs(const SolverConfig& cfg) {
       {"p_over_rho2", "m^5/(kg s^2)", FieldKind::scalar, role_none},
       {"m_p_over_rho2", "m^5/s^2", FieldKind::scalar, role_none},
       {"pressure_acceleration", "m/s^2", FieldKind::vector, role_none},
-      {"m_pressure_acceleration", "kg m/s^2", FieldKind::vector, role_none},
   };
   f.insert(f.end(), rest.begin(), rest.end());
   if (cfg.surface_tension != SurfaceTensionModel::none) f.push_back({"surface_normal", "1/m", FieldKind::vector, role_none});
@@ -81,7 +80,7 @@ template <int Dim, class Scalar>
 struct SolverFields {
   using VecT = Vec<Dim, Scalar>;
   FieldHandle<Scalar> rho, p, a_ii, diag0, diag_prev, drho, source, residual, p_rho2, q;
-  FieldHandle<VecT> a, grad_p, grad_sum, wall_grad, a_p, m_a, normals;
+  FieldHandle<VecT> a, grad_p, grad_sum, wall_grad, a_p, normals;
   FieldHandle<std::int32_t> neighbors;
   std::vector<FieldHandle<Scalar>> p_solve;
 
@@ -102,7 +101,6 @@ struct SolverFields {
     p_rho2 = get<Scalar>(set, "p_over_rho2");
     q = get<Scalar>(set, "m_p_over_rho2");
     a_p = get<VecT>(set, "pressure_acceleration");
-    m_a = get<VecT>(set, "m_pressure_acceleration");
     if (cfg.surface_tension != SurfaceTensionModel::none) normals = get<VecT>(set, "surface_normal");
     if (cfg.wall_gradient == WallGradient::fluid) grad_p = get<VecT>(set, "pressure_gradient");
   }

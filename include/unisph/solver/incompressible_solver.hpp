@@ -217,8 +217,9 @@ class IncompressibleSolver {
   SolverConfig cfg_;
   LogSink log_;
   Kernel kernel_;
-  /// Every per-particle array is a registered field of scene_.fluid (solver/fields.hpp): the
+  /// The per-particle arrays are registered fields of scene_.fluid (solver/fields.hpp): the
   /// registry sizes them and ParticleSet::reorder moves the role_reorder ones with the particles.
+  /// Exceptions, scratch only: shift_dr_/shift_dv_ and m_a_ (one entry more than the particles).
   SolverFields<Dim, Scalar> fields_;
   CellGrid<Dim, Scalar> fluid_grid_;
   Walls<Dim, Scalar> walls_;
@@ -249,6 +250,7 @@ class IncompressibleSolver {
   // Particle shifting / adaptive alpha.
   AlphaControl alpha_control_{cfg_};  ///< alpha_auto: sets the blended solves' alpha after each step
   std::vector<VecT> shift_dr_, shift_dv_;  ///< scratch of shift_particles and predict_shift
+  std::vector<VecT> m_a_;  ///< scratch of the solves: m_i a_i^p, one entry more than the fluid (jacobi_system)
 };
 
 namespace detail {

@@ -92,7 +92,10 @@ JacobiSystem<Dim, Scalar> IncompressibleSolver<Dim, Scalar, Kernel>::jacobi_syst
   sys.a_p = f[fields_.a_p];
   sys.grad_sum = f[fields_.grad_sum];
   sys.diag_prev = f[fields_.diag_prev];
-  sys.m_a = f[fields_.m_a];
+  // m_j a_j: one entry more than the particles (never written), so that the PPE product's 3D
+  // float rows read every m_j a_j with one 16-byte load (detail::gather_dot_sum).
+  m_a_.resize(static_cast<std::size_t>(f.size()) + 1, VecT::Zero());
+  sys.m_a = m_a_;
   sys.q = f[fields_.q];
   return sys;
 }
@@ -476,8 +479,10 @@ RunSummary IncompressibleSolver<Dim, Scalar, Kernel>::summary() const {
 
 template <int Dim, class Scalar, class Kernel>
 std::size_t IncompressibleSolver<Dim, Scalar, Kernel>::bytes() const {
-  // The fluid set holds every per-particle array of the solver (solver/fields.hpp).
-  return scene_.fluid.bytes() + scene_.boundary.bytes() + ff_.bytes() + fluid_grid_.bytes() + walls_.bytes();
+  // The fluid set holds the solver's per-particle fields (solver/fields.hpp); the scratch
+  // vectors below are the solver's own.
+  const std::size_t scratch = (m_a_.capacity() + shift_dr_.capacity() + shift_dv_.capacity()) * sizeof(VecT);
+  return scene_.fluid.bytes() + scene_.boundary.bytes() + ff_.bytes() + fluid_grid_.bytes() + walls_.bytes() + scratch;
 }
 
 }  // namespace unisph

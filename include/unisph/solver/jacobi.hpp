@@ -30,7 +30,7 @@ struct JacobiSystem {
   // scratch
   std::span<Scalar> source, a_ii, p_rho2, residual;
   std::span<Vec<Dim, Scalar>> a_p;
-  std::span<Vec<Dim, Scalar>> m_a;       ///< scratch: m_i a_i^p
+  std::span<Vec<Dim, Scalar>> m_a;       ///< scratch: m_i a_i^p (n entries, or n + 1: ppe_product_row)
   std::span<Scalar> q;                   ///< scratch: m_i p_i / rho_i^2
   /// The walls; with the extrapolated wall pressure (walls.extrapolated_pressure()) each
   /// pressure pass extrapolates the iterate to the samples (walls.p) and adds their force,

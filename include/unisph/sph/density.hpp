@@ -40,7 +40,7 @@ inline Scalar density_rate_row(Index i, const PairTable<Dim, Scalar>& ff, const 
   if constexpr (Dim == 3 && std::is_same_v<Scalar, float>) {
     const __m128 uiv = xyz::load3(us + 3 * i);
     const Index n = static_cast<Index>(u.size());
-    sum = xyz::sum3(xyz::row_sum(g, ff.list.begin(i), ff.list.end(i), [&](Index k) {
+    sum = xyz::sum3(xyz::row_sum(g, ff.list.begin(i), ff.list.end(i), static_cast<Index>(ff.grad_w.size()), [&](Index k) {
       const Index j = idx[k];
       return _mm_mul_ps(_mm_broadcast_ss(m.data() + j), _mm_sub_ps(uiv, xyz::values(us, j, n)));
     }));

@@ -22,13 +22,17 @@
 namespace unisph {
 
 namespace detail {
-/// sum_k c[j_k] g_k over the pairs [kb, ke) of a row (g: the pair gradients, Dim scalars each),
-/// vectorised across the pairs (UNISPH_SIMD_SUM; 3D float: one pair per vector, util/xyz_simd.hpp).
+/// sum_k c[j_k] g_k over the pairs of row i of t (g: the pair gradients), vectorised across
+/// the pairs (UNISPH_SIMD_SUM; 3D float: one pair per vector, util/xyz_simd.hpp).
 template <int Dim, class Scalar>
-inline Vec<Dim, Scalar> gather_grad_sum(const Index* idx, const Scalar* g, const Scalar* c, Index kb, Index ke) {
+inline Vec<Dim, Scalar> gather_grad_sum(const PairTable<Dim, Scalar>& t, Index i, const Scalar* c) {
+  const Index* idx = t.list.indices.data();
+  const Scalar* g = scalar_data(t.grad_w);
+  const Index kb = t.list.begin(i), ke = t.list.end(i);
 #if UNISPH_XYZ_SIMD
   if constexpr (Dim == 3 && std::is_same_v<Scalar, float>)
-    return xyz::to_vec(xyz::row_sum(g, kb, ke, [&](Index k) { return _mm_broadcast_ss(c + idx[k]); }));
+    return xyz::to_vec(xyz::row_sum(g, kb, ke, static_cast<Index>(t.grad_w.size()),
+                                    [&](Index k) { return _mm_broadcast_ss(c + idx[k]); }));
 #endif
   Scalar s0 = 0, s1 = 0, s2 = 0;
   UNISPH_SIMD_SUM(s0, s1, s2)
@@ -45,20 +49,28 @@ inline Vec<Dim, Scalar> gather_grad_sum(const Index* idx, const Scalar* g, const
   return r;
 }
 
-/// sum_k u[j_k].g_k over the pairs [kb, ke) of a row (u: Dim scalars per particle, nu particles).
+/// sum_k u_j.g_k over the pairs of row i of t (u: one vector per particle of t's columns, and
+/// possibly one more: with u.size() > t.rows() the 3D float rows read each u_j with one
+/// 16-byte load, no test for the last particle).
 template <int Dim, class Scalar>
-inline Scalar gather_dot_sum(const Index* idx, const Scalar* g, const Scalar* u, [[maybe_unused]] Index nu, Index kb,
-                             Index ke) {
+inline Scalar gather_dot_sum(const PairTable<Dim, Scalar>& t, Index i, std::span<const Vec<Dim, Scalar>> u) {
+  const Index* idx = t.list.indices.data();
+  const Scalar* g = scalar_data(t.grad_w);
+  const Scalar* us = scalar_data(u);
+  const Index kb = t.list.begin(i), ke = t.list.end(i);
 #if UNISPH_XYZ_SIMD
-  if constexpr (Dim == 3 && std::is_same_v<Scalar, float>)
-    return xyz::sum3(xyz::row_sum(g, kb, ke, [&](Index k) { return xyz::values(u, idx[k], nu); }));
+  if constexpr (Dim == 3 && std::is_same_v<Scalar, float>) {
+    const auto nu = static_cast<Index>(u.size()), slots = static_cast<Index>(t.grad_w.size());
+    if (nu > t.rows()) return xyz::sum3(xyz::row_sum(g, kb, ke, slots, [&](Index k) { return xyz::load4(us + 3 * idx[k]); }));
+    return xyz::sum3(xyz::row_sum(g, kb, ke, slots, [&](Index k) { return xyz::values(us, idx[k], nu); }));
+  }
 #endif
   Scalar s = 0;
   UNISPH_SIMD_SUM(s)
   for (Index k = kb; k < ke; ++k) {
     const Index j = idx[k];
-    Scalar d = u[Dim * j] * g[Dim * k] + u[Dim * j + 1] * g[Dim * k + 1];
-    if constexpr (Dim == 3) d += u[Dim * j + 2] * g[Dim * k + 2];
+    Scalar d = us[Dim * j] * g[Dim * k] + us[Dim * j + 1] * g[Dim * k + 1];
+    if constexpr (Dim == 3) d += us[Dim * j + 2] * g[Dim * k + 2];
     s += d;
   }
   return s;
@@ -71,21 +83,16 @@ template <int Dim, class Scalar>
 inline Vec<Dim, Scalar> pressure_acceleration_row(Index i, const PairTable<Dim, Scalar>& ff, const Vec<Dim, Scalar>& G_i,
                                                   const Vec<Dim, Scalar>& g_i, Scalar p_rho2_i,
                                                   std::span<const Scalar> q, Scalar gamma) {
-  return -p_rho2_i * (G_i + gamma * g_i) -
-         detail::gather_grad_sum<Dim, Scalar>(ff.list.indices.data(), scalar_data(ff.grad_w), q.data(), ff.list.begin(i),
-                                              ff.list.end(i));
+  return -p_rho2_i * (G_i + gamma * g_i) - detail::gather_grad_sum<Dim, Scalar>(ff, i, q.data());
 }
 
 /// (A p)_i of row i from the pressure accelerations: `a_i` of the row and `m_a` = m_j a_j of
-/// every particle.
+/// every particle (and possibly one entry more, read but never summed: gather_dot_sum).
 template <int Dim, class Scalar>
 inline Scalar ppe_product_row(Index i, const PairTable<Dim, Scalar>& ff, const Vec<Dim, Scalar>& G_i,
                               const Vec<Dim, Scalar>& g_i, const Vec<Dim, Scalar>& a_i,
                               std::span<const Vec<Dim, Scalar>> m_a, Scalar dt2) {
-  const Scalar sum = a_i.dot(G_i + g_i) - detail::gather_dot_sum<Dim, Scalar>(ff.list.indices.data(), scalar_data(ff.grad_w),
-                                                                              scalar_data(m_a), static_cast<Index>(m_a.size()),
-                                                                              ff.list.begin(i), ff.list.end(i));
-  return dt2 * sum;
+  return dt2 * (a_i.dot(G_i + g_i) - detail::gather_dot_sum<Dim, Scalar>(ff, i, m_a));
 }
 
 /// Diagonal of A (Ihmsen et al. 2014, eqs. 8-9, with the boundary terms of method.md §2):
@@ -144,8 +151,7 @@ inline Scalar ppe_diagonal_row(Index i, const PairTable<Dim, Scalar>& ff, const 
 template <int Dim, class Scalar>
 void compute_fluid_gradient(const PairTable<Dim, Scalar>& ff, std::span<const Scalar> m, std::span<Vec<Dim, Scalar>> G) {
   parallel_for(ff.rows(), [&](Index i) {
-    G[i] = detail::gather_grad_sum<Dim, Scalar>(ff.list.indices.data(), scalar_data(ff.grad_w), m.data(), ff.list.begin(i),
-                                                ff.list.end(i));
+    G[i] = detail::gather_grad_sum<Dim, Scalar>(ff, i, m.data());
   });
 }
 

@@ -47,12 +47,14 @@ inline __m128 values(const float* u, Index j, Index n) { return j + 1 < n ? load
 inline __m128 grad(const float* g, Index k, Index ke) { return k + 1 < ke ? load4(g + 3 * k) : load3(g + 3 * k); }
 
 /// sum_k coef(k) * g_k over the pairs [kb, ke) of a row, lane by lane (g: three floats per
-/// pair; coef(k) a vector: a broadcast factor, or a neighbour's values). Four accumulators.
+/// pair, `slots` pairs in the array; coef(k) a vector: a broadcast factor, or a neighbour's
+/// values). Four accumulators; the last pair goes to the second. Its gradient is read with
+/// one 16-byte load unless the row is the array's last (ke == slots), where it is read exactly.
 template <class Coef>
-inline __m128 row_sum(const float* g, Index kb, Index ke, Coef&& coef) {
+inline __m128 row_sum(const float* g, Index kb, Index ke, Index slots, Coef&& coef) {
   __m128 a0 = _mm_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
   if (ke <= kb) return a0;
-  const Index kl = ke - 1;  // the row's last pair: its gradient is read exactly
+  const Index kl = ke - 1;
   Index k = kb;
   for (; k + 4 <= kl; k += 4) {
     a0 = _mm_fmadd_ps(coef(k), load4(g + 3 * k), a0);
@@ -61,7 +63,7 @@ inline __m128 row_sum(const float* g, Index kb, Index ke, Coef&& coef) {
     a3 = _mm_fmadd_ps(coef(k + 3), load4(g + 3 * k + 9), a3);
   }
   for (; k < kl; ++k) a0 = _mm_fmadd_ps(coef(k), load4(g + 3 * k), a0);
-  a1 = _mm_fmadd_ps(coef(kl), load3(g + 3 * kl), a1);
+  a1 = _mm_fmadd_ps(coef(kl), ke < slots ? load4(g + 3 * kl) : load3(g + 3 * kl), a1);
   return _mm_add_ps(_mm_add_ps(a0, a1), _mm_add_ps(a2, a3));
 }
 
