@@ -500,9 +500,46 @@ void check_padded_product(double h_over_dx) {
   CHECK_MSG(worst <= (is_double<Scalar> ? 1e-12 : 1e-4) * scale, "product differs from brute force by " << worst);
 }
 
+/// The extrapolated wall's force row, sum_b Psi_b p_b gradW_ib (wall_pressure_gradient_row; the
+/// 3D and 2D float SIMD rows on AVX2 builds), against a double sum over the fluid-wall pairs
+/// for random sample pressures, relative 1e-12 (double) / 1e-5 (float) of the largest row.
+template <int Dim, class Scalar, class Kernel>
+void check_wall_force_row(double h_over_dx) {
+  Block<Dim, Scalar, Kernel> b(Dim == 2 ? 9 : 5, h_over_dx, 2, false, 0.15, false, 5);
+  const BoundaryView<Dim, Scalar> w = b.wall();
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(0, 2e4);
+  std::vector<Scalar> p_b(b.psi.size());
+  for (auto& pb : p_b) pb = Scalar(u(rng));
+  double worst = 0, scale = 0;
+  int rows = 0;
+  for (Index i = 0; i < b.n(); ++i) {
+    Vec<Dim, double> ref = Vec<Dim, double>::Zero();
+    for (Index k = b.fb.list.begin(i); k < b.fb.list.end(i); ++k) {
+      const auto s = static_cast<std::size_t>(b.fb.list.indices[k]);
+      ref += double(b.psi[s]) * double(p_b[s]) * b.fb.grad_w[k].template cast<double>();
+    }
+    rows += b.fb.list.end(i) - b.fb.list.begin(i) >= 3 ? 1 : 0;
+    const Vec<Dim, Scalar> row = wall_pressure_gradient_row<Dim, Scalar>(i, w, std::span<const Scalar>(p_b));
+    worst = std::max(worst, (row.template cast<double>() - ref).norm());
+    scale = std::max(scale, ref.norm());
+  }
+  CHECK(rows > 10 && scale > 0);
+  CHECK_MSG(worst <= (is_double<Scalar> ? 1e-12 : 1e-5) * scale, Dim << "D: wall force row differs by " << worst << " of " << scale);
+}
+
+TEST_CASE("the wall pressure force row matches the pair sum") {
+  check_wall_force_row<2, double, CubicSpline<2, double>>(1.0);
+  check_wall_force_row<2, float, CubicSpline<2, float>>(1.0);
+  check_wall_force_row<2, float, WendlandC2<2, float>>(1.5);
+  check_wall_force_row<3, float, CubicSpline<3, float>>(1.0);
+}
+
 TEST_CASE("the PPE product reads a padded m_a to the same bits") {
   check_padded_product<2, double, CubicSpline<2, double>>(1.0);
   check_padded_product<3, double, CubicSpline<3, double>>(1.0);
+  check_padded_product<2, float, CubicSpline<2, float>>(1.0);  // 2D float: two pairs per vector (row_sum_xy)
+  check_padded_product<2, float, WendlandC2<2, float>>(1.5);
   check_padded_product<3, float, CubicSpline<3, float>>(1.0);
   check_padded_product<3, float, WendlandC2<3, float>>(1.5);
 }

@@ -134,6 +134,14 @@ inline Vec<Dim, Scalar> wall_pressure_gradient_row(Index i, const BoundaryView<D
       return _mm_set1_ps(wall.psi[b] * p_b[b]);
     }));
   }
+  if constexpr (Dim == 2 && std::is_same_v<Scalar, float>) {
+    const Index* idx = fb.list.indices.data();
+    const auto c = [&](Index k) { return wall.psi[idx[k]] * p_b[idx[k]]; };
+    return xyz::to_vec2(xyz::row_sum_xy(
+        scalar_data(fb.grad_w), fb.list.begin(i), fb.list.end(i),
+        [&](Index k) { return _mm_shuffle_ps(_mm_set1_ps(c(k)), _mm_set1_ps(c(k + 1)), 0); },
+        [&](Index k) { return _mm_set1_ps(c(k)); }));
+  }
 #endif
   Vec<Dim, Scalar> s = Vec<Dim, Scalar>::Zero();
   for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {

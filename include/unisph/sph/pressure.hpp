@@ -23,7 +23,7 @@ namespace unisph {
 
 namespace detail {
 /// sum_k c[j_k] g_k over the pairs of row i of t (g: the pair gradients), vectorised across
-/// the pairs (UNISPH_SIMD_SUM; 3D float: one pair per vector, util/xyz_simd.hpp).
+/// the pairs (UNISPH_SIMD_SUM; 3D float: one pair per vector, 2D float two, util/xyz_simd.hpp).
 template <int Dim, class Scalar>
 inline Vec<Dim, Scalar> gather_grad_sum(const PairTable<Dim, Scalar>& t, Index i, const Scalar* c) {
   const Index* idx = t.list.indices.data();
@@ -33,6 +33,10 @@ inline Vec<Dim, Scalar> gather_grad_sum(const PairTable<Dim, Scalar>& t, Index i
   if constexpr (Dim == 3 && std::is_same_v<Scalar, float>)
     return xyz::to_vec(xyz::row_sum(g, kb, ke, static_cast<Index>(t.grad_w.size()),
                                     [&](Index k) { return _mm_broadcast_ss(c + idx[k]); }));
+  if constexpr (Dim == 2 && std::is_same_v<Scalar, float>)
+    return xyz::to_vec2(xyz::row_sum_xy(
+        g, kb, ke, [&](Index k) { return xyz::pair_factors(c + idx[k], c + idx[k + 1]); },
+        [&](Index k) { return _mm_broadcast_ss(c + idx[k]); }));
 #endif
   Scalar s0 = 0, s1 = 0, s2 = 0;
   UNISPH_SIMD_SUM(s0, s1, s2)
@@ -64,6 +68,10 @@ inline Scalar gather_dot_sum(const PairTable<Dim, Scalar>& t, Index i, std::span
     if (nu > t.rows()) return xyz::sum3(xyz::row_sum(g, kb, ke, slots, [&](Index k) { return xyz::load4(us + 3 * idx[k]); }));
     return xyz::sum3(xyz::row_sum(g, kb, ke, slots, [&](Index k) { return xyz::values(us, idx[k], nu); }));
   }
+  if constexpr (Dim == 2 && std::is_same_v<Scalar, float>)
+    return xyz::sum2(xyz::row_sum_xy(
+        g, kb, ke, [&](Index k) { return xyz::load2x2(us + 2 * idx[k], us + 2 * idx[k + 1]); },
+        [&](Index k) { return xyz::load2(us + 2 * idx[k]); }));
 #endif
   Scalar s = 0;
   UNISPH_SIMD_SUM(s)

@@ -1,5 +1,6 @@
 #pragma once
-/// Row sums over a pair table with one pair per 128-bit vector (3D float, AVX2 + FMA builds):
+/// Row sums over a pair table with one pair per 128-bit vector (3D float, AVX2 + FMA builds;
+/// 2D float: two pairs per vector, row_sum_xy):
 /// a pair's three gradient components are one load, and so are its neighbour's three values,
 /// so the neighbour's values need no gather and the gradients no de-interleave. The compiler's
 /// 8-lane loops gathered each component with scalar loads and inserts (perf: the PPE's
@@ -66,6 +67,50 @@ inline __m128 row_sum(const float* g, Index kb, Index ke, Index slots, Coef&& co
   a1 = _mm_fmadd_ps(coef(kl), ke < slots ? load4(g + 3 * kl) : load3(g + 3 * kl), a1);
   return _mm_add_ps(_mm_add_ps(a0, a1), _mm_add_ps(a2, a3));
 }
+
+// ---- 2D float: two pairs per vector --------------------------------------------------------
+// A pair's two gradient components (and a particle's two values) are 8 bytes: two pairs fill a
+// 128-bit vector, and nothing is read past an array (8-byte loads where one pair is left).
+
+/// The two floats at p in lanes 0-1 (lanes 2-3 = 0).
+inline __m128 load2(const float* p) { return _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p))); }
+/// The two floats at p in lanes 0-1 and the two at q in lanes 2-3.
+inline __m128 load2x2(const float* p, const float* q) {
+  return _mm_loadh_pi(load2(p), reinterpret_cast<const __m64*>(q));
+}
+/// a in lanes 0-1, b in lanes 2-3 (broadcast factors of two pairs).
+inline __m128 pair_factors(const float* a, const float* b) {
+  return _mm_shuffle_ps(_mm_broadcast_ss(a), _mm_broadcast_ss(b), 0);
+}
+
+/// sum_k coef * g_k over the pairs [kb, ke) of a row of 2D pairs (two floats each), two pairs
+/// per vector: coef2(k) holds the coefficients of pairs k (lanes 0-1) and k + 1 (lanes 2-3),
+/// coef1(k) those of a row's odd last pair (lanes 0-1). Returns the sum in lanes 0-1.
+template <class Coef2, class Coef1>
+inline __m128 row_sum_xy(const float* g, Index kb, Index ke, Coef2&& coef2, Coef1&& coef1) {
+  __m128 a0 = _mm_setzero_ps(), a1 = a0;
+  Index k = kb;
+  for (; k + 4 <= ke; k += 4) {
+    a0 = _mm_fmadd_ps(coef2(k), _mm_loadu_ps(g + 2 * k), a0);
+    a1 = _mm_fmadd_ps(coef2(k + 2), _mm_loadu_ps(g + 2 * k + 4), a1);
+  }
+  if (k + 2 <= ke) {
+    a0 = _mm_fmadd_ps(coef2(k), _mm_loadu_ps(g + 2 * k), a0);
+    k += 2;
+  }
+  if (k < ke) a1 = _mm_fmadd_ps(coef1(k), load2(g + 2 * k), a1);
+  const __m128 s = _mm_add_ps(a0, a1);
+  return _mm_add_ps(s, _mm_movehl_ps(s, s));
+}
+
+/// Lanes 0-1 of s as a vector.
+inline Vec<2, float> to_vec2(__m128 s) {
+  alignas(16) float r[4];
+  _mm_store_ps(r, s);
+  return Vec<2, float>(r[0], r[1]);
+}
+/// Lanes 0 + 1 of s.
+inline float sum2(__m128 s) { return _mm_cvtss_f32(_mm_add_ss(s, _mm_movehdup_ps(s))); }
 
 }  // namespace unisph::xyz
 #endif
