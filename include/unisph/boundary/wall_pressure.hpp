@@ -45,6 +45,12 @@ void build_sample_rows(const PairTable<Dim, Scalar>& fb, Index nb, SampleRows<Sc
     if (r.begin[b + 1] > r.begin[b]) r.wet.push_back(b);
 }
 
+/// body(b) for every sample b with fluid neighbours (SampleRows::wet), in parallel.
+template <class Scalar, class Body>
+void for_each_wet_sample(const SampleRows<Scalar>& r, Body&& body) {
+  parallel_for(static_cast<Index>(r.wet.size()), [&](Index q) { body(r.wet[static_cast<std::size_t>(q)]); });
+}
+
 /// out_b = sum_f value(f) W_bf / sum_f W_bf (Shepard interpolation at the sample) for the
 /// samples with fluid neighbours (SampleRows::wet); the others' entries of `out` are left as they
 /// are (a caller that reads them zeroes `out` first). Every wall row of a fluid particle reads
@@ -53,10 +59,9 @@ void build_sample_rows(const PairTable<Dim, Scalar>& fb, Index nb, SampleRows<Sc
 template <int Dim, class Scalar, class Value>
 void extrapolate_to_samples(const BoundaryView<Dim, Scalar>& wall, Value&& value, std::span<Scalar> out) {
   const auto& r = *wall.rows;
-  parallel_for(static_cast<Index>(r.wet.size()), [&](Index q) {
-    const Index b = r.wet[static_cast<std::size_t>(q)];
+  for_each_wet_sample(r, [&](Index b) {
     Scalar s = 0;
-    for (Index e = r.begin[b]; e < r.begin[b + 1]; ++e) s += value(r.fluid[e]) * r.w[e];
+    for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) s += value(r.fluid[q]) * r.w[q];
     out[b] = s * r.inv_wsum[b];
   });
 }
@@ -76,8 +81,7 @@ void wall_hydrostatic_samples(const BoundaryView<Dim, Scalar>& wall, const Domai
                               std::span<const Vec<Dim, Scalar>> grad = {}) {
   const auto& r = *wall.rows;
   const bool own = !grad.empty();
-  parallel_for(static_cast<Index>(r.wet.size()), [&](Index w) {
-    const Index b = r.wet[static_cast<std::size_t>(w)];
+  for_each_wet_sample(r, [&](Index b) {
     Vec<Dim, Scalar> s = Vec<Dim, Scalar>::Zero(), gs = Vec<Dim, Scalar>::Zero();
     for (Index q = r.begin[b]; q < r.begin[b + 1]; ++q) {
       const Index f = r.fluid[q];
@@ -136,11 +140,10 @@ inline Vec<Dim, Scalar> wall_pressure_gradient_row(Index i, const BoundaryView<D
   }
   if constexpr (Dim == 2 && std::is_same_v<Scalar, float>) {
     const Index* idx = fb.list.indices.data();
-    const auto c = [&](Index k) { return wall.psi[idx[k]] * p_b[idx[k]]; };
-    return xyz::to_vec2(xyz::row_sum_xy(
-        scalar_data(fb.grad_w), fb.list.begin(i), fb.list.end(i),
-        [&](Index k) { return _mm_shuffle_ps(_mm_set1_ps(c(k)), _mm_set1_ps(c(k + 1)), 0); },
-        [&](Index k) { return _mm_set1_ps(c(k)); }));
+    return xyz::to_vec2(xyz::row_sum_xy(scalar_data(fb.grad_w), fb.list.begin(i), fb.list.end(i), [&](Index k) {
+      const Index b = idx[k];
+      return _mm_set1_ps(wall.psi[b] * p_b[b]);
+    }));
   }
 #endif
   Vec<Dim, Scalar> s = Vec<Dim, Scalar>::Zero();

@@ -85,11 +85,8 @@ void add_wall_hydrostatic_pressure(const BoundaryView<Dim, Scalar>& wall, const 
     wall_hydrostatic_samples<Dim, Scalar>(wall, dom, x, xb, rho, g, wall.p_g, grad);
     if (!p.empty()) {  // wall.p is scratch here: every Jacobi pass rewrites it
       extrapolate_to_samples<Dim, Scalar>(wall, [&](Index f) { return p[f]; }, wall.p);
-      const auto& wet = wall.rows->wet;  // the samples both arrays hold (wall_pressure.hpp)
-      parallel_for(static_cast<Index>(wet.size()), [&](Index q) {
-        const Index b = wet[static_cast<std::size_t>(q)];
-        wall.p_g[b] = std::max(wall.p_g[b], -wall.p[b]);
-      });
+      // The samples both arrays hold (wall_pressure.hpp).
+      for_each_wet_sample(*wall.rows, [&](Index b) { wall.p_g[b] = std::max(wall.p_g[b], -wall.p[b]); });
     }
     const auto p_g = std::span<const Scalar>(wall.p_g);
     parallel_for(fb.rows(), [&](Index i) { a[i] -= wall_pressure_gradient_row<Dim, Scalar>(i, wall, p_g) / (rho[i] * rho[i]); });

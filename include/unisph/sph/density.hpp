@@ -45,18 +45,11 @@ inline Scalar density_rate_row(Index i, const PairTable<Dim, Scalar>& ff, const 
       return _mm_mul_ps(_mm_broadcast_ss(m.data() + j), _mm_sub_ps(uiv, xyz::values(us, j, n)));
     }));
   } else if constexpr (Dim == 2 && std::is_same_v<Scalar, float>) {
-    const __m128 ui2 = _mm_movelh_ps(xyz::load2(us + 2 * i), xyz::load2(us + 2 * i));  // u_i in lanes 0-1 and 2-3
-    sum = xyz::sum2(xyz::row_sum_xy(
-        g, ff.list.begin(i), ff.list.end(i),
-        [&](Index k) {
-          const Index j0 = idx[k], j1 = idx[k + 1];
-          return _mm_mul_ps(xyz::pair_factors(m.data() + j0, m.data() + j1),
-                            _mm_sub_ps(ui2, xyz::load2x2(us + 2 * j0, us + 2 * j1)));
-        },
-        [&](Index k) {
-          const Index j = idx[k];
-          return _mm_mul_ps(_mm_broadcast_ss(m.data() + j), _mm_sub_ps(ui2, xyz::load2(us + 2 * j)));
-        }));
+    const __m128 ui = xyz::load2(us + 2 * i);
+    sum = xyz::sum2(xyz::row_sum_xy(g, ff.list.begin(i), ff.list.end(i), [&](Index k) {
+      const Index j = idx[k];
+      return _mm_mul_ps(_mm_broadcast_ss(m.data() + j), _mm_sub_ps(ui, xyz::load2(us + 2 * j)));
+    }));
   } else
 #endif
   {

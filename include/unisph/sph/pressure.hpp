@@ -34,9 +34,7 @@ inline Vec<Dim, Scalar> gather_grad_sum(const PairTable<Dim, Scalar>& t, Index i
     return xyz::to_vec(xyz::row_sum(g, kb, ke, static_cast<Index>(t.grad_w.size()),
                                     [&](Index k) { return _mm_broadcast_ss(c + idx[k]); }));
   if constexpr (Dim == 2 && std::is_same_v<Scalar, float>)
-    return xyz::to_vec2(xyz::row_sum_xy(
-        g, kb, ke, [&](Index k) { return xyz::pair_factors(c + idx[k], c + idx[k + 1]); },
-        [&](Index k) { return _mm_broadcast_ss(c + idx[k]); }));
+    return xyz::to_vec2(xyz::row_sum_xy(g, kb, ke, [&](Index k) { return _mm_broadcast_ss(c + idx[k]); }));
 #endif
   Scalar s0 = 0, s1 = 0, s2 = 0;
   UNISPH_SIMD_SUM(s0, s1, s2)
@@ -69,9 +67,7 @@ inline Scalar gather_dot_sum(const PairTable<Dim, Scalar>& t, Index i, std::span
     return xyz::sum3(xyz::row_sum(g, kb, ke, slots, [&](Index k) { return xyz::values(us, idx[k], nu); }));
   }
   if constexpr (Dim == 2 && std::is_same_v<Scalar, float>)
-    return xyz::sum2(xyz::row_sum_xy(
-        g, kb, ke, [&](Index k) { return xyz::load2x2(us + 2 * idx[k], us + 2 * idx[k + 1]); },
-        [&](Index k) { return xyz::load2(us + 2 * idx[k]); }));
+    return xyz::sum2(xyz::row_sum_xy(g, kb, ke, [&](Index k) { return xyz::load2(us + 2 * idx[k]); }));
 #endif
   Scalar s = 0;
   UNISPH_SIMD_SUM(s)

@@ -74,31 +74,25 @@ inline __m128 row_sum(const float* g, Index kb, Index ke, Index slots, Coef&& co
 
 /// The two floats at p in lanes 0-1 (lanes 2-3 = 0).
 inline __m128 load2(const float* p) { return _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p))); }
-/// The two floats at p in lanes 0-1 and the two at q in lanes 2-3.
-inline __m128 load2x2(const float* p, const float* q) {
-  return _mm_loadh_pi(load2(p), reinterpret_cast<const __m64*>(q));
-}
-/// a in lanes 0-1, b in lanes 2-3 (broadcast factors of two pairs).
-inline __m128 pair_factors(const float* a, const float* b) {
-  return _mm_shuffle_ps(_mm_broadcast_ss(a), _mm_broadcast_ss(b), 0);
-}
 
-/// sum_k coef * g_k over the pairs [kb, ke) of a row of 2D pairs (two floats each), two pairs
-/// per vector: coef2(k) holds the coefficients of pairs k (lanes 0-1) and k + 1 (lanes 2-3),
-/// coef1(k) those of a row's odd last pair (lanes 0-1). Returns the sum in lanes 0-1.
-template <class Coef2, class Coef1>
-inline __m128 row_sum_xy(const float* g, Index kb, Index ke, Coef2&& coef2, Coef1&& coef1) {
+/// sum_k coef(k) * g_k over the pairs [kb, ke) of a row of 2D pairs (two floats each), two pairs
+/// per vector: coef(k) gives pair k's coefficients in lanes 0-1 (a broadcast factor, or a
+/// neighbour's two values), and pairs k, k + 1 are joined into one vector. Returns the sum in
+/// lanes 0-1.
+template <class Coef>
+inline __m128 row_sum_xy(const float* g, Index kb, Index ke, Coef&& coef) {
+  const auto two = [&](Index k) { return _mm_movelh_ps(coef(k), coef(k + 1)); };
   __m128 a0 = _mm_setzero_ps(), a1 = a0;
   Index k = kb;
   for (; k + 4 <= ke; k += 4) {
-    a0 = _mm_fmadd_ps(coef2(k), _mm_loadu_ps(g + 2 * k), a0);
-    a1 = _mm_fmadd_ps(coef2(k + 2), _mm_loadu_ps(g + 2 * k + 4), a1);
+    a0 = _mm_fmadd_ps(two(k), _mm_loadu_ps(g + 2 * k), a0);
+    a1 = _mm_fmadd_ps(two(k + 2), _mm_loadu_ps(g + 2 * k + 4), a1);
   }
   if (k + 2 <= ke) {
-    a0 = _mm_fmadd_ps(coef2(k), _mm_loadu_ps(g + 2 * k), a0);
+    a0 = _mm_fmadd_ps(two(k), _mm_loadu_ps(g + 2 * k), a0);
     k += 2;
   }
-  if (k < ke) a1 = _mm_fmadd_ps(coef1(k), load2(g + 2 * k), a1);
+  if (k < ke) a1 = _mm_fmadd_ps(coef(k), load2(g + 2 * k), a1);
   const __m128 s = _mm_add_ps(a0, a1);
   return _mm_add_ps(s, _mm_movehl_ps(s, s));
 }
