@@ -64,10 +64,12 @@ function(unisph_detect_simd out)
         set(body "__m256d v = _mm256_set1_pd(x); v = _mm256_fmadd_pd(v, v, v); double r[4]; _mm256_storeu_pd(r, v); return r[0] > 0 ? 0 : 1;")
       endif()
       unisph_simd_flags(${level} flags)
-      # The CPU features asked for are the level's -m<feature> flags (-mavx2 -> "avx2").
+      # The CPU features asked for are the level's -m<feature> flags (-mavx2 -> "avx2"); a tuning
+      # flag with a value (-mprefer-vector-width=256) names no feature and is not asked for (asking
+      # is a compile error, which made AUTO fall back to AVX2 on every AVX-512 machine).
       set(checks "")
       foreach(flag IN LISTS flags)
-        if(flag MATCHES "^-m(.+)$")
+        if(flag MATCHES "^-m([a-z0-9_.-]+)$")
           string(APPEND checks "  if (!__builtin_cpu_supports(\"${CMAKE_MATCH_1}\")) return 1;\n")
         endif()
       endforeach()
