@@ -24,6 +24,8 @@ SolverConfig solver_config(const io::Case& c) {
   cfg.max_iterations = s.max_iterations;
   cfg.min_iterations = s.min_iterations;
   cfg.divergence_min_iterations = s.divergence_min_iterations;
+  cfg.divergence_trailing_update = s.divergence_trailing_update;
+  cfg.chebyshev = s.chebyshev;
   cfg.warm_start = s.warm_start;
   cfg.clamp_pressure = s.clamp_pressure;
   cfg.boundary_gamma = s.boundary_pressure_gamma;

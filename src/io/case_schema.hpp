@@ -196,7 +196,7 @@ inline const std::array<Field<Domain>, 3> domain_fields{{
 }};
 inline const Section<Domain> domain_section{"domain", domain_fields};
 
-inline const std::array<Field<Solver>, 19> solver_fields{{
+inline const std::array<Field<Solver>, 21> solver_fields{{
     {.key = "method", .member = choice<&Solver::method>(method_names), .help = "the formulation"},
     {.key = "omega", .member = &Solver::omega, .help = "relaxed Jacobi factor", .range = open_closed(0.0, 1.0)},
     {.key = "tolerance", .member = &Solver::tolerance, .help = "relative density error eta",
@@ -210,6 +210,10 @@ inline const std::array<Field<Solver>, 19> solver_fields{{
     {.key = "divergence_min_iterations", .member = &Solver::divergence_min_iterations,
      .help = "divergence solves, <= max_iterations; default: min_iterations", .range = at_least(1),
      .when = When::given, .only = Method::dfsph},
+    {.key = "divergence_trailing_update", .member = &Solver::divergence_trailing_update,
+     .help = "divergence solves: one update past the iterate that met the tolerance", .only = Method::dfsph},
+    {.key = "chebyshev", .member = &Solver::chebyshev,
+     .help = "density-type solves: Chebyshev-accelerated relaxed Jacobi"},
     {.key = "alpha", .member = AlphaWord{},
      .help = "blended constraint, or \"auto\" (target_density_error); density error ~ tolerance / alpha",
      .range = closed(0.0, 1.0), .only = Method::iisph_ric},

@@ -307,7 +307,7 @@ TEST_CASE("the key list comes from the schema") {
   // The unknown-key report lists the table's keys in file order.
   CHECK(has_issue(issues_of(base + "[solver]\nzzzzzz = 1\n"), "solver.zzzzzz",
                   "valid: method, omega, tolerance, divergence_tolerance, max_iterations, min_iterations, "
-                  "divergence_min_iterations, alpha, warm_start, boundary_pressure_gamma, clamp_pressure"));
+                  "divergence_min_iterations, divergence_trailing_update, chebyshev, alpha, warm_start, boundary_pressure_gamma, clamp_pressure"));
   const std::string keys = case_keys_toml();
   CHECK_MSG(keys.find("omega = 0.5  # (0, 1]; relaxed Jacobi factor\n") != std::string::npos, keys);
   CHECK_MSG(keys.find("alpha = 0.2  # iisph-ric only; [0, 1]; ") != std::string::npos, keys);
@@ -328,7 +328,7 @@ TEST_CASE("the key list comes from the schema") {
   CHECK_MSG(keys.find("[[wall]]\nkind = \"tank\"  # required; one of tank, plane, box; ") != std::string::npos, keys);
   CHECK_MSG(keys.find("layers = 0  # [0, 10]; ") != std::string::npos, keys);
   CHECK_MSG(keys.find("taylor_green = { amplitude = 1.0, length = 1.0 }  # ") != std::string::npos, keys);
-  CHECK_MSG(keyed == 53 + 9 + 8 + 10, keyed << " keys in\n" << keys);
+  CHECK_MSG(keyed == 55 + 9 + 8 + 10, keyed << " keys in\n" << keys);
   const auto issues = issues_of(keys);
   for (const CaseIssue& i : issues)
     CHECK_MSG(i.message.find("unknown key") == std::string::npos && i.message.find("expected") == std::string::npos,

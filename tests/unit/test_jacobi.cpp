@@ -298,6 +298,86 @@ TEST_CASE("min_iterations and max_iterations are honoured") {
   }
 }
 
+TEST_CASE("Chebyshev acceleration reaches the known solution in fewer iterations") {
+  // The system of "solves a small system": the accelerated solve must reach the same solution
+  // (same tolerance, the brute-force error agreeing) with fewer operator applications.
+  System<3> sys(3, 0.2, false);
+  const std::vector<double> p_true = random_pressure(sys.n(), 11);
+  const std::vector<double> s = sys.brute_product(p_true);
+  int iterations[2] = {0, 0};
+  for (int cheb : {0, 1}) {
+    JacobiControl c;
+    c.tolerance = 1e-8;
+    c.max_iterations = 20000;
+    c.warm_start = 0;
+    c.chebyshev = cheb == 1;
+    std::vector<double> p(p_true.size(), 0.0);
+    const SolveStats st = sys.solve(s, c, p);
+    double worst = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) worst = std::max(worst, std::abs(p[i] - p_true[i]));
+    std::printf("chebyshev %d: converged %d after %d iterations, error %.3g (brute force %.3g), max |p - p_true| %.3g Pa\n",
+                cheb, int(st.converged), st.iterations, st.error, sys.brute_error(s, p, true), worst);
+    CHECK(st.converged && st.error <= c.tolerance);
+    CHECK_NEAR(st.error, sys.brute_error(s, p, true), 1e-9 * c.tolerance + 1e-6 * st.error);
+    CHECK_MSG(worst <= 1e-2 * max_abs(p_true), "max |p - p_true| = " << worst << " Pa");
+    iterations[cheb] = st.iterations;
+  }
+  // (AVX-512 host, release: 55 plain, 41 accelerated.)
+  CHECK_MSG(5 * iterations[1] < 4 * iterations[0], iterations[0] << " plain, " << iterations[1] << " accelerated");
+}
+
+TEST_CASE("the trailing update returns one update past the iterate that passed the test") {
+  // With trailing_update the stop test reads p^k and the solve returns p^(k+1): the same
+  // p as a solve without it stopped by max_iterations = k + 1 (which updates after its last
+  // evaluated error), with the same iterations and a_p = a^p of the returned p.
+  System<2> sys(6, 0.2, false);
+  const std::vector<double> s = sys.brute_product(random_pressure(sys.n(), 7));
+  for (int min_it : {1, 2, 4}) {
+    JacobiControl c;
+    c.tolerance = 2e-4;
+    c.min_iterations = min_it;
+    c.warm_start = 0;
+    std::vector<double> plain(static_cast<std::size_t>(sys.n()), 0.0);
+    const SolveStats a = sys.solve(s, c, plain);
+    c.trailing_update = true;
+    std::vector<double> trailing(plain.size(), 0.0);
+    const SolveStats b = sys.solve(s, c, trailing);
+    const auto acc = sys.brute_acceleration(trailing);
+    double worst = 0, scale = 0;
+    for (std::size_t i = 0; i < trailing.size(); ++i) {
+      worst = std::max(worst, (sys.a_p[i] - acc[i]).norm());
+      scale = std::max(scale, acc[i].norm());
+    }
+    JacobiControl capped = c;
+    capped.trailing_update = false;
+    capped.tolerance = 0;
+    capped.max_iterations = b.iterations;
+    std::vector<double> reference(plain.size(), 0.0);
+    sys.solve(s, capped, reference);
+    std::printf("min_iterations %d: %d iterations without the trailing update (error %.3g), %d with it (tested %.3g, "
+                "returned %.3g)\n", min_it, a.iterations, a.error, b.iterations, b.error, sys.brute_error(s, trailing, true));
+    CHECK(a.converged && b.converged);
+    // The same test, its minimum one iterate earlier.
+    CHECK_MSG(b.iterations <= a.iterations && b.iterations >= std::max(1, min_it - 1),
+              "min_iterations " << min_it << ": " << a.iterations << " and " << b.iterations << " iterations");
+    CHECK_MSG(trailing == reference, "min_iterations " << min_it << ": the returned p is not p^(k+1)");
+    CHECK_MSG(scale > 0 && worst <= 1e-11 * scale, "a_p is not a^p of the returned p: " << worst);
+    CHECK(sys.brute_error(s, trailing, true) <= b.error);  // the update past a passing iterate (here) improves it
+  }
+  // A solve that passes at once (zero source and pressure) stops one residual pass earlier:
+  // p^max(1, min_iterations - 1) after max(1, min_iterations - 1) evaluations.
+  const std::vector<double> zero(static_cast<std::size_t>(sys.n()), 0.0);
+  for (int min_it : {1, 2, 5}) {
+    JacobiControl c;
+    c.min_iterations = min_it;
+    c.warm_start = 0;
+    c.trailing_update = true;
+    std::vector<double> p(zero.size(), 1.0);
+    const SolveStats st = sys.solve(zero, c, p);
+    CHECK_MSG(st.iterations == std::max(1, min_it - 1) && st.converged, "min_iterations " << min_it << ": " << st.iterations);
+  }
+}
+
 TEST_CASE("the clamp keeps p >= 0, and without it the solve reaches negative pressures") {
   System<2> sys(6, 0.2, false);
   const std::vector<double> p_true = random_pressure(sys.n(), 9, true);  // about half negative

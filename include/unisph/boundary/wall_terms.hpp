@@ -31,12 +31,15 @@ inline Scalar add_wall_density_row(Index i, const BoundaryView<Dim, Scalar>& wal
 }
 
 /// sum + sum_b Psi_b (u_i - u_b).gradW_ib (the wall part of the density rate; u_b = 0 for
-/// walls at rest).
+/// walls at rest). `g_i`, where given, is row i's sum_b Psi_b gradW_ib (compute_wall_gradient
+/// at these positions): walls at rest then need no pass over the wall pairs, the term is
+/// u_i.g_i (the same sum, rounded in another order).
 template <int Dim, class Scalar>
 inline Scalar add_wall_density_rate_row(Index i, const BoundaryView<Dim, Scalar>& wall, const Vec<Dim, Scalar>& ui,
-                                        Scalar sum) {
-  const auto& fb = *wall.pairs;
+                                        Scalar sum, const Vec<Dim, Scalar>* g_i = nullptr) {
   const bool moving = !wall.v.empty();
+  if (!moving && g_i != nullptr) return sum + ui.dot(*g_i);
+  const auto& fb = *wall.pairs;
   for (Index k = fb.list.begin(i); k < fb.list.end(i); ++k) {
     const Index b = fb.list.indices[k];
     const Vec<Dim, Scalar> ub = moving ? Vec<Dim, Scalar>(ui - wall.v[b]) : ui;

@@ -203,6 +203,10 @@ struct Solver {
   /// dfsph: >= 1 when given. 0 (the solver's convention, "= min_iterations") in a
   /// default-constructed struct; resolved: min_iterations.
   int divergence_min_iterations = solver_defaults().divergence_min_iterations;
+  /// dfsph: divergence solves update once past the iterate that passed the stop test
+  bool divergence_trailing_update = solver_defaults().divergence_trailing_update;
+  /// density-type solves: Chebyshev-accelerated relaxed Jacobi
+  bool chebyshev = solver_defaults().chebyshev;
   double alpha = default_blend_alpha;  ///< iisph-ric: relaxation factor, [0, 1] (density error ~ tolerance/alpha)
   double warm_start = solver_defaults().warm_start;  ///< p^0 = warm_start * p(previous step), [0, 1]
   /// gamma of the boundary pressure term, [0, 2]; 2 = mirrored p_b = p_i

@@ -55,15 +55,17 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::ensure_diagonal() {
   const BoundaryView<Dim, Scalar> walls = wall_view();
   const auto v_now = std::span<const VecT>(f.v());
   const auto drho = f[fields_.drho];
+  // sum_b Psi_b gradW_ib of every row (at these positions): the walls' density rate at rest.
+  const auto wall_grad = f[fields_.wall_grad];
   if (diagonal_valid_) {
-    compute_density_rate<Dim, Scalar>(ff_, walls, m, v_now, drho);
+    compute_density_rate<Dim, Scalar>(ff_, walls, m, v_now, drho, wall_grad);
     return;
   }
   const Scalar gamma = ppe_wall_gamma();
   const auto diag0 = f[fields_.diag0], diag_prev = f[fields_.diag_prev];
-  const auto wall_grad = f[fields_.wall_grad], grad_sum = f[fields_.grad_sum];
+  const auto grad_sum = f[fields_.grad_sum];
   parallel_for(f.size(), [&](Index i) {
-    drho[i] = density_rate_row<Dim, Scalar>(i, ff_, walls, m, v_now);
+    drho[i] = density_rate_row<Dim, Scalar>(i, ff_, walls, m, v_now, std::span<const VecT>(wall_grad));
     diag_prev[i] = diag0[i];
     const VecT self = walls.extrapolated_pressure() ? wall_pressure_self_row<Dim, Scalar>(i, walls) : VecT(VecT::Zero());
     diag0[i] = ppe_diagonal_row(i, ff_, wall_grad[i], m, rho, Scalar(1), gamma, &grad_sum[i], self);
@@ -114,6 +116,8 @@ SolveStats IncompressibleSolver<Dim, Scalar, Kernel>::pressure_solve(std::size_t
                           cfg_.max_iterations, cfg_.warm_start, cfg_.clamp_pressure,
                           std::holds_alternative<DensityInvariance>(src) ? cfg_.local_tolerance_factor * cfg_.tolerance : 0.0,
                           div ? !cfg_.clamp_pressure : mean_free_density_, cfg_.interrupted};
+  ctl.trailing_update = div && cfg_.divergence_trailing_update;
+  ctl.chebyshev = !div && cfg_.chebyshev;
   if (hydrostatic_pending_ && !div) {  // the hydrostatic start: warm start 1, not scaled
     ctl.warm_start = 1.0;
     sys.diag_prev = {};

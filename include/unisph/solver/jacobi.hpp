@@ -62,6 +62,20 @@ struct JacobiControl {
   /// Polled once per iteration: true ends the solve at once, not converged, with
   /// SolveStats::interrupted (a stop signal must not wait for max_iterations).
   bool (*interrupted)() = nullptr;
+  /// The stop test one iterate earlier, and one Jacobi update past the iterate that passed it
+  /// (SPlisHSPlasH's order: test the residual, then update): the same minimum final iterate,
+  /// p^max(1, min_iterations - 1), for one residual pass less. The error reported is that of the
+  /// iterate tested; the returned one is not measured.
+  bool trailing_update = false;
+  /// Chebyshev semi-iterative acceleration of the relaxed Jacobi updates (Golub & Varga 1961;
+  /// as Wang 2015 applies it to projective dynamics): after `chebyshev_delay` plain updates,
+  /// p^(k+1) = w_k (J(p^k) - p^(k-1)) + p^(k-1), J the relaxed Jacobi update, with
+  /// w = 2 / (2 - rho^2), then w <- 4 / (4 - rho^2 w), rho the spectral radius of the
+  /// iteration measured as the ratio of the last two plain iterates' errors (capped at
+  /// chebyshev_rho_max). A rise of the error restarts it from plain updates.
+  bool chebyshev = false;
+  int chebyshev_delay = 2;
+  double chebyshev_rho_max = 0.95;
 };
 
 namespace detail {
@@ -185,6 +199,11 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
   double first_error = -1;
   int halvings = 0;
   bool done = false;
+  // Chebyshev: p^(k-1), the weight of the next update (0: a plain update), the plain updates
+  // since the last (re)start, the error of the iterate before.
+  std::vector<Scalar> p_prev(ctl.chebyshev ? p.size() : 0);
+  double cheb_w = 0, cheb_rho2 = 0, prev_error = -1;
+  int plain = 0;
   for (int k = 0, it = 0; it < ctl.max_iterations; ++k, ++it) {
     if (ctl.interrupted != nullptr && ctl.interrupted()) {
       st.interrupted = true;
@@ -203,20 +222,58 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
       std::copy(p_start.begin(), p_start.end(), p.begin());
       parallel_for(n, [&](Index i) { detail::jacobi_update_p_rho2<Dim, Scalar>(sys, pc, i); });
       k = -1;
+      cheb_w = 0;
+      plain = 0;
+      prev_error = -1;
       continue;
     }
     const bool local_ok = !(ctl.local_tolerance > 0) || st.max_error <= ctl.local_tolerance;
-    if (k + 1 >= ctl.min_iterations && st.error <= ctl.tolerance && local_ok) {
+    const bool passed = k + 1 + (ctl.trailing_update ? 1 : 0) >= ctl.min_iterations && st.error <= ctl.tolerance && local_ok;
+    if (passed && !ctl.trailing_update) {
       done = true;
       break;
     }
-    parallel_for(n, [&](Index i) {
-      if (sys.a_ii[i] != Scalar(0)) {
-        const Scalar q = p[i] + omega * sys.residual[i] / sys.a_ii[i];
-        p[i] = ctl.clamp ? std::max(Scalar(0), q) : q;
+    if (!ctl.chebyshev) {
+      parallel_for(n, [&](Index i) {
+        if (sys.a_ii[i] != Scalar(0)) {
+          const Scalar q = p[i] + omega * sys.residual[i] / sys.a_ii[i];
+          p[i] = ctl.clamp ? std::max(Scalar(0), q) : q;
+        }
+        detail::jacobi_update_p_rho2<Dim, Scalar>(sys, pc, i);
+      });
+    } else {
+      if (cheb_w > 0 && !(st.error < prev_error)) {  // the error rose: plain updates again
+        cheb_w = 0;
+        plain = 0;
       }
-      detail::jacobi_update_p_rho2<Dim, Scalar>(sys, pc, i);
-    });
+      if (cheb_w == 0 && plain >= ctl.chebyshev_delay && prev_error > 0) {
+        const double rho = std::min(ctl.chebyshev_rho_max, st.error / prev_error);
+        cheb_rho2 = rho * rho;
+        cheb_w = 2.0 / (2.0 - cheb_rho2);
+      } else if (cheb_w > 0) {
+        cheb_w = 4.0 / (4.0 - cheb_rho2 * cheb_w);
+      }
+      prev_error = st.error;
+      const Scalar w = static_cast<Scalar>(cheb_w);
+      const bool accelerated = cheb_w > 0;
+      parallel_for(n, [&](Index i) {
+        const auto u = static_cast<std::size_t>(i);
+        const Scalar pk = p[i];
+        if (sys.a_ii[i] != Scalar(0)) {
+          Scalar q = pk + omega * sys.residual[i] / sys.a_ii[i];
+          if (accelerated) q = w * (q - p_prev[u]) + p_prev[u];
+          p[i] = ctl.clamp ? std::max(Scalar(0), q) : q;
+        }
+        p_prev[u] = pk;
+        detail::jacobi_update_p_rho2<Dim, Scalar>(sys, pc, i);
+      });
+      if (!accelerated) ++plain;
+    }
+    if (passed) {  // trailing update: p^{k+1} is the answer
+      detail::jacobi_pressure_pass<Dim, Scalar>(sys, pc);
+      done = true;
+      break;
+    }
   }
   st.converged = done;
   st.omega = double(omega);

@@ -26,10 +26,12 @@ void compute_density(const PairTable<Dim, Scalar>& ff, const BoundaryView<Dim, S
 }
 
 /// (Drho/Dt)_i(u) = sum_j m_j (u_i - u_j).gradW_ij + sum_b Psi_b (u_i - u_b).gradW_ib  (method.md §2)
-/// of one row.
+/// of one row. `wall_grad` (empty, or every row's sum_b Psi_b gradW_ib at these positions:
+/// compute_wall_gradient) spares walls at rest their pass over the wall pairs.
 template <int Dim, class Scalar>
 inline Scalar density_rate_row(Index i, const PairTable<Dim, Scalar>& ff, const BoundaryView<Dim, Scalar>& wall,
-                               std::span<const Scalar> m, std::span<const Vec<Dim, Scalar>> u) {
+                               std::span<const Scalar> m, std::span<const Vec<Dim, Scalar>> u,
+                               std::span<const Vec<Dim, Scalar>> wall_grad = {}) {
   const Vec<Dim, Scalar> ui = u[i];
   // Vectorised across the row's pairs (UNISPH_SIMD_SUM).
   const Index* idx = ff.list.indices.data();
@@ -61,15 +63,16 @@ inline Scalar density_rate_row(Index i, const PairTable<Dim, Scalar>& ff, const 
       sum += m[j] * d;
     }
   }
-  return wall.present() ? add_wall_density_rate_row<Dim, Scalar>(i, wall, ui, sum) : sum;
+  return wall.present() ? add_wall_density_rate_row<Dim, Scalar>(i, wall, ui, sum, wall_grad.empty() ? nullptr : &wall_grad[i])
+                        : sum;
 }
 
 /// density_rate_row for every fluid particle.
 template <int Dim, class Scalar>
 void compute_density_rate(const PairTable<Dim, Scalar>& ff, const BoundaryView<Dim, Scalar>& wall,
                           std::span<const Scalar> m, std::span<const Vec<Dim, Scalar>> u,
-                          std::span<Scalar> drho_dt) {
-  parallel_for(ff.rows(), [&](Index i) { drho_dt[i] = density_rate_row<Dim, Scalar>(i, ff, wall, m, u); });
+                          std::span<Scalar> drho_dt, std::span<const Vec<Dim, Scalar>> wall_grad = {}) {
+  parallel_for(ff.rows(), [&](Index i) { drho_dt[i] = density_rate_row<Dim, Scalar>(i, ff, wall, m, u, wall_grad); });
 }
 
 }  // namespace unisph
