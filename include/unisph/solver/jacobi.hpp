@@ -67,12 +67,18 @@ struct JacobiControl {
   /// p^max(1, min_iterations - 1), for one residual pass less. The error reported is that of the
   /// iterate tested; the returned one is not measured.
   bool trailing_update = false;
+  /// Not the default: it converges the density solve of a step far too long for the
+  /// linearisation (a 1 m column at rest, dt = 0.04 s: converged at tol 1e-3, then 10.7 % mean
+  /// density error after the step), where relaxed Jacobi's miss is what rejects such a step
+  /// (solver.oversized_step_rejected fails with it: max|v| 8.7 m/s); it needs a step control
+  /// that checks the state after the step first (reject_density_error is off by default).
   /// Chebyshev semi-iterative acceleration of the relaxed Jacobi updates (Golub & Varga 1961;
   /// as Wang 2015 applies it to projective dynamics): after `chebyshev_delay` plain updates,
   /// p^(k+1) = w_k (J(p^k) - p^(k-1)) + p^(k-1), J the relaxed Jacobi update, with
   /// w = 2 / (2 - rho^2), then w <- 4 / (4 - rho^2 w), rho the spectral radius of the
-  /// iteration measured as the ratio of the last two plain iterates' errors (capped at
-  /// chebyshev_rho_max). A rise of the error restarts it from plain updates.
+  /// iteration measured as the ratio of the last two plain iterates' errors (no acceleration
+  /// while that ratio is >= chebyshev_rho_max). A rise of the error restarts it from plain
+  /// updates.
   bool chebyshev = false;
   int chebyshev_delay = 2;
   double chebyshev_rho_max = 0.95;
@@ -246,16 +252,21 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
         cheb_w = 0;
         plain = 0;
       }
-      if (cheb_w == 0 && plain >= ctl.chebyshev_delay && prev_error > 0) {
-        const double rho = std::min(ctl.chebyshev_rho_max, st.error / prev_error);
-        cheb_rho2 = rho * rho;
+      // Accelerate only an iteration seen to contract, ratio < chebyshev_rho_max (with
+      // min(ratio, rho_max) instead, a non-contracting iteration was extrapolated at rho_max;
+      // stability.step_and_tolerance then missed 1.5 tol at tol 1e-4: 0.032 % mean density error).
+      const double ratio = prev_error > 0 ? st.error / prev_error : 1.0;
+      if (cheb_w == 0 && plain >= ctl.chebyshev_delay && ratio < ctl.chebyshev_rho_max) {
+        cheb_rho2 = ratio * ratio;
         cheb_w = 2.0 / (2.0 - cheb_rho2);
       } else if (cheb_w > 0) {
         cheb_w = 4.0 / (4.0 - cheb_rho2 * cheb_w);
       }
       prev_error = st.error;
       const Scalar w = static_cast<Scalar>(cheb_w);
-      const bool accelerated = cheb_w > 0;
+      // The last update of a solve that did not converge is a plain one: no extrapolation
+      // past the last measured iterate.
+      const bool accelerated = cheb_w > 0 && it + 1 < ctl.max_iterations;
       parallel_for(n, [&](Index i) {
         const auto u = static_cast<std::size_t>(i);
         const Scalar pk = p[i];
