@@ -148,11 +148,12 @@ unisph_add_test(NAME cli.run.sighup
           "${PROJECT_SOURCE_DIR}/cases/lid_driven_cavity_2d_ci.toml" --end-time 100 -q
   LABELS cli TIMEOUT 60 ENVIRONMENT ${one_thread})
 # A signal inside a solve that would take minutes (1e5 iterations to 1e-14): the step is
-# undone and the run stops within 5 s (it ignored SIGINT for over a minute, issue 17).
+# undone and the run stops within 5 s (it ignored SIGINT for over a minute, issue 17). Relaxed
+# Jacobi (with solver.chebyshev the first steps' solves converge and nothing is left to interrupt).
 unisph_add_test(NAME cli.run.sigint_in_solve
   COMMAND bash "${cli_dir}/stop_signal.sh" ${unisph} ${py} "${work}/sigint_in_solve" INT 1.5
           "${PROJECT_SOURCE_DIR}/cases/taylor_green_2d_ci.toml" -q
-          --set solver.max_iterations=100000 --set solver.tolerance=1e-14
+          --set solver.max_iterations=100000 --set solver.tolerance=1e-14 --set solver.chebyshev=false
   LABELS cli TIMEOUT 60 ENVIRONMENT ${one_thread} STOP_WITHIN=5)
 # A blow-up that stays finite (one 1 s step of a periodic box) fails with exit 1 and says so:
 # it reported "completed" at a mean density error of 147 % (issue 17).

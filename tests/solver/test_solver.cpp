@@ -295,29 +295,34 @@ TEST_CASE("dfsph_divergence_within_tolerance") {
   CHECK(mean_iterations[0] < mean_iterations[1]);
 }
 
+namespace {
+/// The 2D dam break to t = 0.5 s under `c`: solve k converged within `tol` on every step (and
+/// ran at least once); returns its mean iterations per step and the mean density error.
+std::pair<double, double> dam_break_solve(const SolverConfig& c, std::size_t k, double tol) {
+  Solver2 s(dam_break_scene(0.05), c);
+  while (s.time() < 0.5) {
+    const StepStats& st = s.step();
+    CHECK_MSG(st.solves[k].converged && st.solves[k].error <= tol && st.solves[k].iterations >= 1,
+              "step " << st.step << ": solve " << st.solves[k].name << " error " << st.solves[k].error);
+  }
+  return {s.summary().solves[k].mean_iterations, s.summary().mean_density_error};
+}
+}  // namespace
+
 TEST_CASE("chebyshev_density_solve") {
   // solver.chebyshev (not the default: docs/performance.md 0k): the density solves converge
   // on every step of the 2D dam break with fewer iterations than plain relaxed Jacobi, and the
   // state is measured beside plain Jacobi's.
   for (const Method method : {Method::iisph, Method::dfsph}) {
-    double mean_iterations[2] = {0, 0}, density_error[2] = {0, 0};
-    for (int cheb : {0, 1}) {
-      SolverConfig c = base_config(method);
-      c.chebyshev = cheb == 1;
-      Solver2 s(dam_break_scene(0.05), c);
-      while (s.time() < 0.5) {
-        const StepStats& st = s.step();
-        CHECK_MSG(st.solves[0].converged && st.solves[0].error <= c.tolerance,
-                  "step " << st.step << ": density error " << st.solves[0].error);
-      }
-      mean_iterations[cheb] = s.summary().solves[0].mean_iterations;
-      density_error[cheb] = s.summary().mean_density_error;
-    }
+    SolverConfig c = base_config(method);
+    c.chebyshev = false;
+    const auto [it_plain, err_plain] = dam_break_solve(c, 0, c.tolerance);
+    c.chebyshev = true;
+    const auto [it_cheb, err_cheb] = dam_break_solve(c, 0, c.tolerance);
     std::printf("%s density iterations per step: %.2f plain, %.2f Chebyshev; mean density error %.4f %% and %.4f %%\n",
-                method == Method::iisph ? "iisph" : "dfsph", mean_iterations[0], mean_iterations[1],
-                100 * density_error[0], 100 * density_error[1]);
-    CHECK(mean_iterations[1] < 0.9 * mean_iterations[0]);
-    CHECK(density_error[1] <= 1.5 * density_error[0]);
+                method == Method::iisph ? "iisph" : "dfsph", it_plain, it_cheb, 100 * err_plain, 100 * err_cheb);
+    CHECK(it_cheb < 0.9 * it_plain);
+    CHECK(err_cheb <= 1.5 * err_plain);
   }
 }
 
@@ -325,24 +330,15 @@ TEST_CASE("dfsph_trailing_update") {
   // The divergence solve's trailing update (the default): the stop test one iterate earlier,
   // then one more update. Fewer residual passes than without it at the same minimum, every
   // tested iterate within the tolerance, and the state no more compressed.
-  double mean_iterations[2] = {0, 0}, density_error[2] = {0, 0};
-  for (int trailing : {0, 1}) {
-    SolverConfig c = base_config(Method::dfsph);
-    c.divergence_trailing_update = trailing == 1;
-    Solver2 s(dam_break_scene(0.05), c);
-    while (s.time() < 0.5) {
-      const StepStats& st = s.step();
-      CHECK_MSG(st.solves[1].converged && st.solves[1].error <= c.divergence_tolerance,
-                "step " << st.step << ": divergence error " << st.solves[1].error);
-      CHECK(st.solves[1].iterations >= 1);
-    }
-    mean_iterations[trailing] = s.summary().solves[1].mean_iterations;
-    density_error[trailing] = s.summary().mean_density_error;
-  }
+  SolverConfig c = base_config(Method::dfsph);
+  c.divergence_trailing_update = false;
+  const auto [it_off, err_off] = dam_break_solve(c, 1, c.divergence_tolerance);
+  c.divergence_trailing_update = true;
+  const auto [it_on, err_on] = dam_break_solve(c, 1, c.divergence_tolerance);
   std::printf("divergence iterations per step: %.2f without the trailing update, %.2f with it; mean density error "
-              "%.4f %% and %.4f %%\n", mean_iterations[0], mean_iterations[1], 100 * density_error[0], 100 * density_error[1]);
-  CHECK(mean_iterations[1] < mean_iterations[0] - 0.5);
-  CHECK(density_error[1] <= 1.1 * density_error[0]);
+              "%.4f %% and %.4f %%\n", it_off, it_on, 100 * err_off, 100 * err_on);
+  CHECK(it_on < it_off - 0.5);
+  CHECK(err_on <= 1.1 * err_off);
 }
 
 TEST_CASE("kmax_warnings_counted") {

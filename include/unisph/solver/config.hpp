@@ -99,8 +99,9 @@ struct SolverConfig {
   /// SPlisHSPlasH's order): one residual pass less per solve (docs/performance.md 0k).
   bool divergence_trailing_update = true;
   /// Density-type solves with Chebyshev-accelerated Jacobi (JacobiControl::chebyshev) instead
-  /// of plain relaxed Jacobi (docs/performance.md 0k: measured, not the default).
-  bool chebyshev = false;
+  /// of plain relaxed Jacobi (docs/performance.md 0k); with it the step control also bounds the
+  /// mean density error after a step (IncompressibleSolver::state_density_bound).
+  bool chebyshev = true;
   double warm_start = 0.5;             ///< p^0 = warm_start * previous solution (less where the diagonal grew: warm_start_scale)
   bool clamp_pressure = true;          ///< p >= 0 (method.md §2); false for scenes without a free surface
   double boundary_gamma = 2.0;         ///< gamma of the boundary pressure term (method.md §2): 2 = p_b = p_i

@@ -191,6 +191,13 @@ class IncompressibleSolver {
   /// rejection_reason()'s answer for a missed solve (compared by address).
   static constexpr const char* solve_missed_reason = "a solve missed its tolerance";
   static constexpr const char* density_bound_reason = "max density error above reject_density_error";
+  static constexpr const char* state_density_reason =
+      "mean density error after the step above max(1 %, 10x the tolerance or the start state's)";
+  /// With solver.chebyshev: the mean density error a step may leave, 10 max(tolerance, the
+  /// start state's), at least 1 %. The accelerated solve also converges the linearised problem of a step too
+  /// long for it (a column at rest, dt 40x the CFL step: tolerance 1e-3 met, 10.7 % after the
+  /// step), which relaxed Jacobi's miss rejects (docs/performance.md 0k). 0: no such bound.
+  double state_density_bound() const;
   /// The density bound of a try: reject_density_error, or the start state's largest error where
   /// that is higher (a step is rejected for the error it adds, not for the one it inherits).
   double density_bound() const { return std::max(cfg_.reject_density_error, state_error_.second); }

@@ -230,7 +230,7 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::finish_step(double dt, Clock::ti
   last_.step = stats_.next_step();
   last_.t = t_;
   last_.dt = dt;
-  last_.density_error = density_error();  // max_speed, max_density_error: try_step
+  // max_speed, density_error, max_density_error: try_step
   last_.at_dt_min = time_step_.at_dt_min(dt);
   last_.outside_domain = count_outside_domain();
   last_.outside_depth = last_.outside_domain > 0 ? outside_depth() : 0.0;
@@ -240,7 +240,8 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::finish_step(double dt, Clock::ti
 }
 
 /// One try of a step of length dt from the current state (stages 1-5), and the largest speed
-/// and density error of its result (read by rejection_reason and finish_step).
+/// and the mean and largest density error of its result (read by rejection_reason and
+/// finish_step).
 template <int Dim, class Scalar, class Kernel>
 void IncompressibleSolver<Dim, Scalar, Kernel>::try_step(Scalar dt) {
   last_.time = PhaseTimes{};
@@ -255,6 +256,7 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::try_step(Scalar dt) {
   run_solves(true, dt);
   if (fluid_wall_gradient()) clip_wall_gradient();
   last_.max_speed = max_speed();
+  last_.density_error = density_error();
   last_.max_density_error = max_density_error();
 }
 
@@ -282,7 +284,20 @@ const char* IncompressibleSolver<Dim, Scalar, Kernel>::rejection_reason(double d
   if (!std::isfinite(last_.max_speed) || !std::isfinite(last_.max_density_error)) return "non-finite state";
   if (time_step_.speed_jump(last_.max_speed, dt)) return "max|v| dt exceeds reject_speed_factor cfl dx";
   if (cfg_.reject_density_error > 0 && last_.max_density_error > density_bound()) return density_bound_reason;
+  const double state_bound = state_density_bound();
+  if (state_bound > 0 && last_.density_error > state_bound) return state_density_reason;
   return nullptr;
+}
+
+template <int Dim, class Scalar, class Kernel>
+double IncompressibleSolver<Dim, Scalar, Kernel>::state_density_bound() const {
+  if (!cfg_.chebyshev) return 0;
+  // The blended solve (IISPH-RIC) carries ~tol/alpha by design: not bounded here.
+  for (const Source& s : cfg_.solves)
+    if (std::holds_alternative<Blended>(s)) return 0;
+  // (At least 1 %: a tolerance far below the discretisation's own density error, 1e-14 on a
+  // lattice, would bound every step by rounding.)
+  return std::max(0.01, 10 * std::max(cfg_.tolerance, state_error_.first));
 }
 
 /// Puts the state saved before the try back (positions, velocities, every solve's pressure, the
@@ -320,6 +335,7 @@ void IncompressibleSolver<Dim, Scalar, Kernel>::throw_exhausted(double dt, int t
 template <int Dim, class Scalar, class Kernel>
 double IncompressibleSolver<Dim, Scalar, Kernel>::solve_error_ratio(const char* why) const {
   if (why == density_bound_reason) return last_.max_density_error / density_bound();
+  if (why == state_density_reason) return last_.density_error / state_density_bound();
   double worst = 0;
   for (std::size_t k = 0; k < last_.solves.size(); ++k) {
     const double tol = is_divergence(cfg_.solves[k]) ? cfg_.divergence_tolerance : cfg_.tolerance;
@@ -354,7 +370,7 @@ const StepStats& IncompressibleSolver<Dim, Scalar, Kernel>::step(double max_dt) 
       throw;
     }
     const char* why = rejecting ? rejection_reason(dt_d) : nullptr;
-    bool improvable = why == solve_missed_reason || why == density_bound_reason;
+    bool improvable = why == solve_missed_reason || why == density_bound_reason || why == state_density_reason;
     if (keep_next && improvable) why = nullptr, improvable = false;
     keep_next = false;
     if (improvable) {

@@ -67,11 +67,10 @@ struct JacobiControl {
   /// p^max(1, min_iterations - 1), for one residual pass less. The error reported is that of the
   /// iterate tested; the returned one is not measured.
   bool trailing_update = false;
-  /// Not the default: it converges the density solve of a step far too long for the
-  /// linearisation (a 1 m column at rest, dt = 0.04 s: converged at tol 1e-3, then 10.7 % mean
-  /// density error after the step), where relaxed Jacobi's miss is what rejects such a step
-  /// (solver.oversized_step_rejected fails with it: max|v| 8.7 m/s); it needs a step control
-  /// that checks the state after the step first (reject_density_error is off by default).
+  /// It also converges the density solve of a step far too long for the linearisation (a 1 m
+  /// column at rest, dt = 0.04 s: converged at tol 1e-3, then 10.7 % mean density error after
+  /// the step), where relaxed Jacobi's miss is what rejected such a step: the solver bounds the
+  /// state after the step when it is on (IncompressibleSolver::state_density_bound).
   /// Chebyshev semi-iterative acceleration of the relaxed Jacobi updates (Golub & Varga 1961;
   /// as Wang 2015 applies it to projective dynamics): after `chebyshev_delay` plain updates,
   /// p^(k+1) = w_k (J(p^k) - p^(k-1)) + p^(k-1), J the relaxed Jacobi update, with
