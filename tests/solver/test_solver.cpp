@@ -310,7 +310,7 @@ std::pair<double, double> dam_break_solve(const SolverConfig& c, std::size_t k, 
 }  // namespace
 
 TEST_CASE("chebyshev_density_solve") {
-  // solver.chebyshev (not the default: docs/performance.md 0k): the density solves converge
+  // solver.chebyshev (the default, docs/performance.md 0k): the density solves converge
   // on every step of the 2D dam break with fewer iterations than plain relaxed Jacobi, and the
   // state is measured beside plain Jacobi's.
   for (const Method method : {Method::iisph, Method::dfsph}) {
