@@ -67,17 +67,17 @@ struct JacobiControl {
   /// p^max(1, min_iterations - 1), for one residual pass less. The error reported is that of the
   /// iterate tested; the returned one is not measured.
   bool trailing_update = false;
-  /// It also converges the density solve of a step far too long for the linearisation (a 1 m
-  /// column at rest, dt = 0.04 s: converged at tol 1e-3, then 10.7 % mean density error after
-  /// the step), where relaxed Jacobi's miss is what rejected such a step: the solver bounds the
-  /// state after the step when it is on (IncompressibleSolver::state_density_bound).
   /// Chebyshev semi-iterative acceleration of the relaxed Jacobi updates (Golub & Varga 1961;
   /// as Wang 2015 applies it to projective dynamics): after `chebyshev_delay` plain updates,
   /// p^(k+1) = w_k (J(p^k) - p^(k-1)) + p^(k-1), J the relaxed Jacobi update, with
   /// w = 2 / (2 - rho^2), then w <- 4 / (4 - rho^2 w), rho the spectral radius of the
   /// iteration measured as the ratio of the last two plain iterates' errors (no acceleration
   /// while that ratio is >= chebyshev_rho_max). A rise of the error restarts it from plain
-  /// updates.
+  /// updates (detail::ChebyshevWeights).
+  /// It also converges the density solve of a step far too long for the linearisation (a 1 m
+  /// column at rest, dt = 0.04 s: converged at tol 1e-3, then 10.7 % mean density error after
+  /// the step), where relaxed Jacobi's miss is what rejected such a step: the solver bounds the
+  /// state after the step when it is on (IncompressibleSolver::state_density_bound).
   bool chebyshev = false;
   int chebyshev_delay = 2;
   double chebyshev_rho_max = 0.95;
@@ -158,6 +158,65 @@ ResidualNorms jacobi_residual(const JacobiSystem<Dim, Scalar>& sys, const Jacobi
       },
       [](ResidualNorms a, ResidualNorms b) { return ResidualNorms{a.sum + b.sum, std::max(a.max, b.max)}; });
 }
+
+/// The weight of each Chebyshev update (JacobiControl::chebyshev): 0 for a plain one.
+class ChebyshevWeights {
+ public:
+  explicit ChebyshevWeights(const JacobiControl& ctl) : delay_(ctl.chebyshev_delay), rho_max_(ctl.chebyshev_rho_max) {}
+
+  /// Back to plain updates, forgetting the errors seen (a restarted solve).
+  void restart() { *this = ChebyshevWeights(delay_, rho_max_); }
+
+  /// The weight of the update that follows an iterate with this error; `last`: the solve's
+  /// last update (a plain one: no extrapolation past the last measured iterate).
+  double next(double error, bool last) {
+    if (w_ > 0 && !(error < prev_error_)) {  // the error rose: plain updates again
+      w_ = 0;
+      plain_ = 0;
+    }
+    // Accelerate only an iteration seen to contract, ratio < rho_max (with min(ratio, rho_max)
+    // instead, a non-contracting iteration was extrapolated at rho_max; stability.
+    // step_and_tolerance then missed 1.5 tol at tol 1e-4: 0.032 % mean density error).
+    const double ratio = prev_error_ > 0 ? error / prev_error_ : 1.0;
+    if (w_ == 0 && plain_ >= delay_ && ratio < rho_max_) {
+      rho2_ = ratio * ratio;
+      w_ = 2.0 / (2.0 - rho2_);
+    } else if (w_ > 0) {
+      w_ = 4.0 / (4.0 - rho2_ * w_);
+    }
+    prev_error_ = error;
+    const double w = last ? 0.0 : w_;
+    if (w == 0) ++plain_;
+    return w;
+  }
+
+ private:
+  ChebyshevWeights(int delay, double rho_max) : delay_(delay), rho_max_(rho_max) {}
+  int delay_;
+  double rho_max_;
+  double w_ = 0, rho2_ = 0, prev_error_ = -1;
+  int plain_ = 0;  // plain updates since the last (re)start
+};
+
+/// The relaxed Jacobi update p_i <- max(0, p_i + omega r_i / a_ii) of every active row, then
+/// p_i / rho_i^2; with w > 0 the Chebyshev update p_i <- w (J(p)_i - p_prev_i) + p_prev_i.
+/// p_prev (empty: not kept) gets the iterate before the update.
+template <int Dim, class Scalar>
+void jacobi_update(const JacobiSystem<Dim, Scalar>& sys, const JacobiControl& ctl, Scalar omega, Scalar w,
+                   std::span<Scalar> p, std::span<Scalar> p_prev) {
+  const auto pc = std::span<const Scalar>(p);
+  const bool keep = !p_prev.empty();
+  parallel_for(sys.ff->rows(), [&](Index i) {
+    const Scalar pk = p[i];
+    if (sys.a_ii[i] != Scalar(0)) {
+      Scalar q = pk + omega * sys.residual[i] / sys.a_ii[i];
+      if (w > Scalar(0)) q = w * (q - p_prev[i]) + p_prev[i];
+      p[i] = ctl.clamp ? std::max(Scalar(0), q) : q;
+    }
+    if (keep) p_prev[i] = pk;
+    jacobi_update_p_rho2<Dim, Scalar>(sys, pc, i);
+  });
+}
 }  // namespace detail
 
 /// Solves A p = s with relaxed Jacobi, p_i <- max(0, p_i + omega (s_i - (A p)_i) / a_ii).
@@ -204,11 +263,8 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
   double first_error = -1;
   int halvings = 0;
   bool done = false;
-  // Chebyshev: p^(k-1), the weight of the next update (0: a plain update), the plain updates
-  // since the last (re)start, the error of the iterate before.
-  std::vector<Scalar> p_prev(ctl.chebyshev ? p.size() : 0);
-  double cheb_w = 0, cheb_rho2 = 0, prev_error = -1;
-  int plain = 0;
+  std::vector<Scalar> p_prev(ctl.chebyshev ? p.size() : 0);  // Chebyshev: p^(k-1)
+  detail::ChebyshevWeights weights(ctl);
   for (int k = 0, it = 0; it < ctl.max_iterations; ++k, ++it) {
     if (ctl.interrupted != nullptr && ctl.interrupted()) {
       st.interrupted = true;
@@ -227,9 +283,7 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
       std::copy(p_start.begin(), p_start.end(), p.begin());
       parallel_for(n, [&](Index i) { detail::jacobi_update_p_rho2<Dim, Scalar>(sys, pc, i); });
       k = -1;
-      cheb_w = 0;
-      plain = 0;
-      prev_error = -1;
+      weights.restart();
       continue;
     }
     const bool local_ok = !(ctl.local_tolerance > 0) || st.max_error <= ctl.local_tolerance;
@@ -238,47 +292,8 @@ SolveStats relaxed_jacobi(const Policy& policy, const JacobiSystem<Dim, Scalar>&
       done = true;
       break;
     }
-    if (!ctl.chebyshev) {
-      parallel_for(n, [&](Index i) {
-        if (sys.a_ii[i] != Scalar(0)) {
-          const Scalar q = p[i] + omega * sys.residual[i] / sys.a_ii[i];
-          p[i] = ctl.clamp ? std::max(Scalar(0), q) : q;
-        }
-        detail::jacobi_update_p_rho2<Dim, Scalar>(sys, pc, i);
-      });
-    } else {
-      if (cheb_w > 0 && !(st.error < prev_error)) {  // the error rose: plain updates again
-        cheb_w = 0;
-        plain = 0;
-      }
-      // Accelerate only an iteration seen to contract, ratio < chebyshev_rho_max (with
-      // min(ratio, rho_max) instead, a non-contracting iteration was extrapolated at rho_max;
-      // stability.step_and_tolerance then missed 1.5 tol at tol 1e-4: 0.032 % mean density error).
-      const double ratio = prev_error > 0 ? st.error / prev_error : 1.0;
-      if (cheb_w == 0 && plain >= ctl.chebyshev_delay && ratio < ctl.chebyshev_rho_max) {
-        cheb_rho2 = ratio * ratio;
-        cheb_w = 2.0 / (2.0 - cheb_rho2);
-      } else if (cheb_w > 0) {
-        cheb_w = 4.0 / (4.0 - cheb_rho2 * cheb_w);
-      }
-      prev_error = st.error;
-      const Scalar w = static_cast<Scalar>(cheb_w);
-      // The last update of a solve that did not converge is a plain one: no extrapolation
-      // past the last measured iterate.
-      const bool accelerated = cheb_w > 0 && it + 1 < ctl.max_iterations;
-      parallel_for(n, [&](Index i) {
-        const auto u = static_cast<std::size_t>(i);
-        const Scalar pk = p[i];
-        if (sys.a_ii[i] != Scalar(0)) {
-          Scalar q = pk + omega * sys.residual[i] / sys.a_ii[i];
-          if (accelerated) q = w * (q - p_prev[u]) + p_prev[u];
-          p[i] = ctl.clamp ? std::max(Scalar(0), q) : q;
-        }
-        p_prev[u] = pk;
-        detail::jacobi_update_p_rho2<Dim, Scalar>(sys, pc, i);
-      });
-      if (!accelerated) ++plain;
-    }
+    const Scalar w = ctl.chebyshev ? static_cast<Scalar>(weights.next(st.error, it + 1 == ctl.max_iterations)) : Scalar(0);
+    detail::jacobi_update<Dim, Scalar>(sys, ctl, omega, w, p, p_prev);
     if (passed) {  // trailing update: p^{k+1} is the answer
       detail::jacobi_pressure_pass<Dim, Scalar>(sys, pc);
       done = true;
